@@ -1,0 +1,41 @@
+# flexsym: `make demo` and `make test` do all the set-up on a fresh machine.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+REPORT  ?= report/hub_beam
+
+.PHONY: demo test test-slow generate check bench clean venv
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+generate: $(STAMP)
+	$(BIN)/flexsym generate hub_beam
+
+check: $(STAMP)
+	$(BIN)/flexsym generate --check
+
+demo: $(STAMP)
+	$(BIN)/flexsym generate hub_beam
+	$(BIN)/flexsym report hub_beam --out $(REPORT)
+	@echo "report written to $(REPORT)/report.md"
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow" -q
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -m slow -q
+
+bench: $(STAMP)
+	$(BIN)/python bench/bench_eig.py
+	$(BIN)/python bench/bench_sim.py
+	$(BIN)/python bench/bench_generate.py
+
+clean:
+	rm -rf $(VENV) report build .pytest_cache

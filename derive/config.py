@@ -1,0 +1,328 @@
+"""Configuration files (TOML) as data: components, assumptions, inputs, outputs, parameter sets.
+
+A configuration reads like the physical description of the machine::
+
+    name = "hub_beam"
+    [components.hub]   type = "hub",  radius = "R", inertia = "J"
+    [components.beam]  type = "euler_bernoulli_beam", modulus = "E", density = "rho", ...
+    [components.tip_mass] type = "tip_mass", mass = "M_tip", rotary_inertia = "J_tip",
+                          when = "tip_mass"
+    [assumptions]  hub_radius = true, tip_mass = false
+    [parameter_sets.appendix_a]  E = {value = 3.0e7, unit = "lbf/in^2"}, ...
+
+Every key is checked; errors raise :class:`ConfigError` with a one-line message (the CLI turns it
+into exit status 2).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .components import COMPONENT_TYPES, ParameterSpec
+
+IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
+# Python keywords, C keywords and names the templates use themselves.
+RESERVED = {
+    "and", "as", "assert", "break", "class", "continue", "def", "del", "elif", "else", "except",
+    "False", "finally", "for", "from", "global", "if", "import", "in", "is", "lambda", "None",
+    "nonlocal", "not", "or", "pass", "raise", "return", "True", "try", "while", "with", "yield",
+    "auto", "case", "char", "const", "default", "do", "double", "enum", "extern", "float", "goto",
+    "int", "long", "register", "short", "signed", "sizeof", "static", "struct", "switch",
+    "typedef", "union", "unsigned", "void", "volatile", "ca", "np", "p", "lam", "xi", "x", "t",
+    "s", "I", "E_", "pi", "inline", "restrict",
+}
+CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+
+TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
+            "parameter_sets", "default_set", "methods"}
+ASSUMPTIONS = {
+    "hub_radius": (True, "beam root offset by the hub radius R (false: R = 0, clamped on the axis)"),
+    "tip_mass": (False, "a rigid tip body of mass M_tip and rotary inertia J_tip at x = L"),
+}
+INPUT_KINDS = {"torque"}
+OUTPUT_KINDS = {"hub_angle", "tip_position"}
+METHOD_KEYS = {
+    "exact": {"lambda_max"},
+    "assumed_modes": {"modes", "max_modes"},
+    "system_modes": {"modes"},
+    "fem": {"elements"},
+}
+
+
+class ConfigError(ValueError):
+    """A configuration or parameter problem, stated in one line."""
+
+
+def check_identifier(name: str, what: str) -> str:
+    if not isinstance(name, str) or not IDENTIFIER.match(name) or name in RESERVED:
+        raise ConfigError(f"bad identifier for {what}: {name!r} (letters, digits, _; "
+                          f"starts with a letter; not a reserved word)")
+    return name
+
+
+def check_value(name: str, value, spec: ParameterSpec) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"parameter {name}: value must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ConfigError(f"parameter {name}: value must be finite, got {value!r}")
+    if spec.constraint == "positive" and v <= 0.0:
+        raise ConfigError(f"parameter {name} ({spec.kind}) must be > 0, got {v:g}")
+    if spec.constraint == "nonnegative" and v < 0.0:
+        raise ConfigError(f"parameter {name} ({spec.kind}) must be >= 0, got {v:g}")
+    return v
+
+
+@dataclass(frozen=True)
+class ComponentDecl:
+    name: str
+    type: str
+    params: dict  # role -> parameter name
+    when: str | None = None
+
+
+@dataclass
+class Configuration:
+    name: str
+    description: str
+    components: dict            # all declared components (name -> ComponentDecl)
+    assumptions: dict           # flag -> bool
+    inputs: dict                # name -> {"kind", "component"}
+    outputs: dict               # name -> {"kind"}
+    parameter_sets: dict        # set -> {param: (value, unit)}
+    default_set: str
+    methods: dict
+    source: str = ""
+    param_specs: dict = field(default_factory=dict)  # parameter name -> ParameterSpec
+
+    @property
+    def active_components(self) -> list[ComponentDecl]:
+        return [c for c in self.components.values()
+                if c.when is None or self.assumptions.get(c.when, False)]
+
+    @property
+    def parameters(self) -> list[str]:
+        """Parameter names in the order of the generated parameter vector ``p``."""
+        names = []
+        for comp in self.active_components:
+            ctype = COMPONENT_TYPES[comp.type]
+            for role in ctype.parameter_roles(self.assumptions):
+                names.append(comp.params[role])
+        return names
+
+    def method_option(self, method: str, key: str, default):
+        return self.methods.get(method, {}).get(key, default)
+
+    def canonical(self) -> dict:
+        """What the generated code depends on: hashed for the manifest (never derived fields)."""
+        return {
+            "name": self.name,
+            "components": {k: {"type": c.type, "params": dict(sorted(c.params.items())),
+                               "when": c.when} for k, c in sorted(self.components.items())},
+            "assumptions": dict(sorted(self.assumptions.items())),
+            "inputs": dict(sorted(self.inputs.items())),
+            "outputs": dict(sorted(self.outputs.items())),
+            "methods": {k: dict(sorted(v.items())) for k, v in sorted(self.methods.items())},
+        }
+
+    def canonical_hash(self) -> str:
+        blob = json.dumps(self.canonical(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    # -- parameters ---------------------------------------------------------------------------
+    def resolve_parameters(self, set_name: str | None = None, overrides: dict | None = None,
+                           ) -> dict[str, float]:
+        """Values of the active parameters from a named set plus ``overrides`` (strings or numbers)."""
+        set_name = set_name or self.default_set
+        if set_name not in self.parameter_sets:
+            raise ConfigError(f"unknown parameter set {set_name!r} for {self.name} "
+                              f"(known: {', '.join(sorted(self.parameter_sets))})")
+        values = {k: v for k, (v, _u) in self.parameter_sets[set_name].items()}
+        for key, raw in (overrides or {}).items():
+            if key not in self.param_specs:
+                raise ConfigError(f"unknown parameter {key!r} for {self.name} "
+                                  f"(known: {', '.join(self.param_specs)})")
+            values[key] = parse_number(key, raw)
+        out = {}
+        for name in self.parameters:
+            if name not in values:
+                raise ConfigError(f"missing parameter {name!r} in set {set_name!r}")
+            out[name] = check_value(name, values[name], self.param_specs[name])
+        return out
+
+    def units(self, set_name: str | None = None) -> dict[str, str]:
+        set_name = set_name or self.default_set
+        return {k: u for k, (_v, u) in self.parameter_sets[set_name].items()}
+
+
+def parse_number(name: str, raw) -> float:
+    """A number from the command line; never eval'd."""
+    if isinstance(raw, (int, float)) and not isinstance(raw, bool):
+        return float(raw)
+    text = str(raw).strip()
+    if not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)", text,
+                        re.IGNORECASE):
+        raise ConfigError(f"parameter {name}: not a number: {text!r}")
+    return float(text)
+
+
+def _expect_table(value, where: str) -> dict:
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where} must be a table")
+    return value
+
+
+def _no_unknown(table: dict, allowed: set, where: str) -> None:
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise ConfigError(f"unknown key {unknown[0]!r} in {where} "
+                          f"(allowed: {', '.join(sorted(allowed))})")
+
+
+def find_config(name_or_path: str) -> Path:
+    """A built-in configuration name (``configs/<name>.toml``) or a path to a TOML file."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise ConfigError(f"configuration file not found: {name_or_path}")
+        return path
+    check_identifier(name_or_path, "configuration name")
+    candidate = CONFIG_DIR / f"{name_or_path}.toml"
+    if not candidate.is_file():
+        known = ", ".join(sorted(p.stem for p in CONFIG_DIR.glob("*.toml")))
+        raise ConfigError(f"unknown configuration {name_or_path!r} (built-in: {known})")
+    return candidate
+
+
+def load_config(name_or_path: str, assumptions: dict | None = None) -> Configuration:
+    path = find_config(name_or_path)
+    try:
+        text = path.read_text()
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path.name}: TOML syntax error: {exc}") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read {path}: {exc.strerror}") from None
+    cfg = parse_config(data, source=str(path))
+    if assumptions:
+        for key, val in assumptions.items():
+            if key not in ASSUMPTIONS:
+                raise ConfigError(f"unknown assumption {key!r} (known: {', '.join(ASSUMPTIONS)})")
+            cfg.assumptions[key] = bool(val)
+    return cfg
+
+
+def parse_config(data: dict, source: str = "") -> Configuration:
+    _no_unknown(data, TOP_KEYS, "configuration")
+    for key in ("name", "components", "parameter_sets"):
+        if key not in data:
+            raise ConfigError(f"configuration is missing {key!r}")
+    name = check_identifier(data["name"], "configuration name")
+
+    components = {}
+    specs: dict[str, ParameterSpec] = {}
+    for cname, table in _expect_table(data["components"], "[components]").items():
+        check_identifier(cname, "component name")
+        table = _expect_table(table, f"[components.{cname}]")
+        ctype_name = table.get("type")
+        if ctype_name not in COMPONENT_TYPES:
+            raise ConfigError(f"component {cname}: unknown type {ctype_name!r} "
+                              f"(known: {', '.join(sorted(COMPONENT_TYPES))})")
+        ctype = COMPONENT_TYPES[ctype_name]
+        _no_unknown(table, {"type", "when"} | set(ctype.roles), f"[components.{cname}]")
+        params = {}
+        for role, spec in ctype.roles.items():
+            if role not in table:
+                raise ConfigError(f"component {cname}: missing parameter role {role!r}")
+            pname = check_identifier(table[role], f"parameter of {cname}.{role}")
+            if pname in specs and specs[pname] != spec:
+                raise ConfigError(f"parameter {pname!r} used for two different kinds")
+            specs[pname] = spec
+            params[role] = pname
+        when = table.get("when")
+        if when is not None and when not in ASSUMPTIONS:
+            raise ConfigError(f"component {cname}: 'when' names unknown assumption {when!r}")
+        components[cname] = ComponentDecl(cname, ctype_name, params, when)
+
+    assumptions = {k: d for k, (d, _doc) in ASSUMPTIONS.items()}
+    for key, val in _expect_table(data.get("assumptions", {}), "[assumptions]").items():
+        if key not in ASSUMPTIONS:
+            raise ConfigError(f"unknown assumption {key!r} (known: {', '.join(ASSUMPTIONS)})")
+        if not isinstance(val, bool):
+            raise ConfigError(f"assumption {key!r} must be true or false")
+        assumptions[key] = val
+
+    types = [c.type for c in components.values()]
+    for required in ("hub", "euler_bernoulli_beam"):
+        if types.count(required) != 1:
+            raise ConfigError(f"configuration needs exactly one component of type {required!r}")
+
+    inputs = {}
+    for iname, table in _expect_table(data.get("inputs", {}), "[inputs]").items():
+        check_identifier(iname, "input name")
+        table = _expect_table(table, f"[inputs.{iname}]")
+        _no_unknown(table, {"kind", "component"}, f"[inputs.{iname}]")
+        if table.get("kind") not in INPUT_KINDS:
+            raise ConfigError(f"input {iname}: unknown kind {table.get('kind')!r}")
+        if table.get("component") not in components:
+            raise ConfigError(f"input {iname}: unknown component {table.get('component')!r}")
+        inputs[iname] = dict(table)
+    if len(inputs) != 1:
+        raise ConfigError("this version supports exactly one input (a torque on the hub)")
+
+    outputs = {}
+    for oname, table in _expect_table(data.get("outputs", {}), "[outputs]").items():
+        check_identifier(oname, "output name")
+        table = _expect_table(table, f"[outputs.{oname}]")
+        _no_unknown(table, {"kind"}, f"[outputs.{oname}]")
+        if table.get("kind") not in OUTPUT_KINDS:
+            raise ConfigError(f"output {oname}: unknown kind {table.get('kind')!r}")
+        outputs[oname] = dict(table)
+    if not outputs:
+        raise ConfigError("configuration needs at least one output")
+
+    methods = {}
+    for mname, table in _expect_table(data.get("methods", {}), "[methods]").items():
+        if mname not in METHOD_KEYS:
+            raise ConfigError(f"unknown method {mname!r} (known: {', '.join(METHOD_KEYS)})")
+        table = _expect_table(table, f"[methods.{mname}]")
+        _no_unknown(table, METHOD_KEYS[mname], f"[methods.{mname}]")
+        for k, v in table.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or v <= 0:
+                raise ConfigError(f"[methods.{mname}] {k} must be a positive number")
+        methods[mname] = dict(table)
+
+    psets = {}
+    for sname, table in _expect_table(data["parameter_sets"], "[parameter_sets]").items():
+        check_identifier(sname, "parameter set name")
+        table = _expect_table(table, f"[parameter_sets.{sname}]")
+        values = {}
+        for pname, entry in table.items():
+            if pname not in specs:
+                raise ConfigError(f"unknown parameter {pname!r} in set {sname!r} "
+                                  f"(known: {', '.join(specs)})")
+            if isinstance(entry, dict):
+                _no_unknown(entry, {"value", "unit", "note"}, f"{sname}.{pname}")
+                if "value" not in entry:
+                    raise ConfigError(f"parameter {pname} in set {sname!r} has no value")
+                value, unit = entry["value"], str(entry.get("unit", ""))
+            else:
+                value, unit = entry, ""
+            values[pname] = (check_value(pname, value, specs[pname]), unit)
+        psets[sname] = values
+    default = data.get("default_set", next(iter(psets), None))
+    if default not in psets:
+        raise ConfigError(f"default_set {default!r} is not a parameter set")
+
+    cfg = Configuration(name=name, description=str(data.get("description", "")),
+                        components=components, assumptions=assumptions, inputs=inputs,
+                        outputs=outputs, parameter_sets=psets, default_set=default,
+                        methods=methods, source=source, param_specs=specs)
+    for sname in psets:  # every set must be complete for the active components
+        cfg.resolve_parameters(sname)
+    return cfg

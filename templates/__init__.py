@@ -1,0 +1,91 @@
+"""Jinja2 templates and the SymPy → CasADi printer that feeds them.
+
+One backend = printer + environment + templates (the SymForce layout): StrictUndefined,
+trim_blocks, lstrip_blocks, and no user string ever reaches a template unchecked — every name
+is validated as an identifier in :mod:`flexsym.derive.config`, and internal names are prefixed.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import jinja2
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+TEMPLATE_DIR = Path(__file__).resolve().parent
+
+
+class CasadiPrinter(PythonCodePrinter):
+    """Prints SymPy expressions as Python building CasADi SX (``ca.sin``, ``ca.exp``, ...)."""
+
+    _casadi_functions = ("sin", "cos", "tan", "exp", "log", "sinh", "cosh", "tanh", "atan",
+                         "asin", "acos", "atan2")
+
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": True, "standard": "python3"})
+        self.known_functions = {f: "ca." + f for f in self._casadi_functions}
+
+    def _print_Pi(self, expr):
+        return "ca.pi"
+
+    def _print_Float(self, expr):
+        return repr(float(expr))  # shortest round-trip repr: deterministic, exact in double
+
+    def _print_Rational(self, expr):
+        return f"({expr.p}.0/{expr.q}.0)"
+
+    def _print_Pow(self, expr, rational=False):
+        if expr.exp == sp.S.Half:
+            return f"ca.sqrt({self._print(expr.base)})"
+        if expr.exp == -sp.S.Half:
+            return f"(1.0/ca.sqrt({self._print(expr.base)}))"
+        return super()._print_Pow(expr, rational)
+
+
+def environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
+        undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
+        keep_trailing_newline=True, autoescape=False)
+
+
+def render(template: str, **context) -> str:
+    return environment().get_template(template).render(**context)
+
+
+def function_block(spec, prefix: str) -> dict:
+    """A FunctionSpec as the template's data: common subexpressions and dense outputs."""
+    printer = CasadiPrinter()
+    rename = {}
+    inputs = []
+    for name, symbols in spec.inputs:
+        var = f"_in_{name}"
+        unpack = []
+        for i, s in enumerate(symbols):
+            local = f"_s_{s.name}"
+            rename[s] = sp.Symbol(local)
+            unpack.append((local, i))
+        inputs.append({"name": name, "var": var, "size": len(symbols), "unpack": unpack})
+    flat, shapes = [], []
+    for name, mat in spec.outputs:
+        mat = sp.Matrix(mat)
+        shapes.append((name, mat.shape))
+        flat.extend(e.xreplace(rename) for e in mat)
+    replacements, reduced = sp.cse(flat, symbols=sp.numbered_symbols("_c"),
+                                   optimizations=None, order="canonical")
+    assignments = [(str(lhs), printer.doprint(rhs)) for lhs, rhs in replacements]
+    ops = sum(sp.count_ops(rhs) for _, rhs in replacements) + sum(sp.count_ops(e) for e in reduced)
+    outputs, k = [], 0
+    for name, (rows, cols) in shapes:
+        entries = []
+        for i in range(rows):
+            for j in range(cols):
+                e = reduced[k + i * cols + j]
+                if e != 0:
+                    entries.append((i, j, printer.doprint(e)))
+        k += rows * cols
+        outputs.append({"name": name, "rows": rows, "cols": cols, "entries": entries})
+    jac = [{"name": n, "of": of, "wrt": f"_in_{wrt}"} for n, of, wrt in spec.jacobians]
+    return {"name": spec.name, "full_name": f"{prefix}_{spec.name}", "doc": spec.doc,
+            "inputs": inputs, "assignments": assignments, "outputs": outputs,
+            "jacobians": jac, "ops": int(ops)}
