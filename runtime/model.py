@@ -131,7 +131,9 @@ class Model:
             return self.exact_roots(k, p)
         M, K = self.ritz(p)[:2]
         w2 = np.sort(sla.eigh(K, M, eigvals_only=True))
-        w2 = w2[w2 > 1e-8 * w2[-1]]
+        sv = np.linalg.svd(K, compute_uv=False)
+        n_rigid = int(np.sum(sv < 1e-11 * sv[0]))   # null space of K: rigid-body modes
+        w2 = w2[n_rigid:]
         if len(w2) < k:
             raise ConfigError(f"{self.method} with n = {self.n} has only {len(w2)} flexible modes")
         return self.lam_from_omega(np.sqrt(w2[:k]), p)

@@ -1,0 +1,253 @@
+"""The ``flexsym`` command line.
+
+    flexsym generate [CONFIG ...] [--check] [--out DIR]
+    flexsym eig CONFIG [--set NAME] [--param NAME=VALUE ...] [--method M] [--modes N] [-k K] [--json]
+    flexsym zeros CONFIG --output hub|tip [...] [--json]
+    flexsym modes CONFIG [...] [--json]
+    flexsym bode CONFIG [--output tip] [--wmin 1 --wmax 1e4] [--out FILE.png] [--json]
+    flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
+    flexsym report CONFIG [--out DIR]
+
+Bad input exits with status 2 and one line on stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from ..derive.config import ConfigError, load_config
+
+OUTPUT_ALIASES = {"hub": "theta", "theta": "theta", "tip": "tip"}
+
+
+class UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(message)
+
+
+def _common(sp):
+    sp.add_argument("config", help="built-in configuration name or path to a TOML file")
+    sp.add_argument("--set", dest="set_name", default=None, help="named parameter set")
+    sp.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                    help="override a parameter (repeatable)")
+    sp.add_argument("--assume", action="append", default=[], metavar="FLAG=true|false",
+                    help="override an assumption (repeatable)")
+    sp.add_argument("--method", default="exact",
+                    choices=["exact", "assumed_modes", "system_modes", "fem"])
+    sp.add_argument("--modes", type=int, default=None,
+                    help="number of assumed/system modes, or of elements for fem")
+    sp.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
+    sp.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def build_parser():
+    parser = _Parser(prog="flexsym", description="flexible beams on moving rigid bodies")
+    sub = parser.add_subparsers(dest="verb", required=True, parser_class=_Parser)
+    g = sub.add_parser("generate", help="regenerate generated/ (or --check for drift)")
+    g.add_argument("configs", nargs="*")
+    g.add_argument("--check", action="store_true")
+    g.add_argument("--out", default=None, help="write into DIR instead of generated/")
+    e = sub.add_parser("eig", help="natural frequencies")
+    _common(e)
+    e.add_argument("-k", type=int, default=4)
+    z = sub.add_parser("zeros", help="transmission zeros")
+    _common(z)
+    z.add_argument("--output", default="tip", choices=sorted(OUTPUT_ALIASES))
+    z.add_argument("-k", type=int, default=4)
+    m = sub.add_parser("modes", help="system mode shapes (rigid mode first)")
+    _common(m)
+    m.add_argument("-k", type=int, default=4)
+    b = sub.add_parser("bode", help="frequency response")
+    _common(b)
+    b.add_argument("--output", default="tip", choices=sorted(OUTPUT_ALIASES))
+    b.add_argument("--wmin", type=float, default=1.0)
+    b.add_argument("--wmax", type=float, default=1e4)
+    b.add_argument("--points", type=int, default=400)
+    b.add_argument("--zeta", type=float, default=0.0)
+    b.add_argument("--out", default=None, help="PNG file")
+    s = sub.add_parser("simulate", help="step-torque response (cvodes)")
+    _common(s)
+    s.add_argument("--torque", type=float, default=1.0)
+    s.add_argument("--tfinal", type=float, default=0.05)
+    s.add_argument("--points", type=int, default=201)
+    s.add_argument("--zeta", type=float, default=0.0)
+    s.add_argument("--out", default=None, help="PNG file")
+    r = sub.add_parser("report", help="write the report folder (markdown + PNG)")
+    r.add_argument("config")
+    r.add_argument("--out", default=None)
+    return parser
+
+
+def _overrides(items):
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--param expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        out[k.strip()] = v.strip()
+    return out
+
+
+def _assumptions(items):
+    out = {}
+    for item in items:
+        k, _, v = item.partition("=")
+        if v.lower() not in ("true", "false"):
+            raise ConfigError(f"--assume expects FLAG=true|false, got {item!r}")
+        out[k.strip()] = v.lower() == "true"
+    return out
+
+
+def _progress(msg):
+    print(f"[flexsym] {msg}", file=sys.stderr, flush=True)
+
+
+def _model(args):
+    from .model import Model
+    cfg = load_config(args.config, _assumptions(args.assume))
+    values = cfg.resolve_parameters(args.set_name, _overrides(args.param))  # validate first
+    model = Model(cfg, args.method, args.modes, args.backend, progress=_progress)
+    return model, values, model.params(values)
+
+
+def cmd_eig(args):
+    if args.k < 1:
+        raise ConfigError("-k must be >= 1")
+    model, values, p = _model(args)
+    lam = model.eigenvalues(args.k, p)
+    omega = model.omega(lam, p)
+    result = {"config": model.config.name, "method": args.method, "params": values,
+              "lambda": lam.tolist(), "omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()}
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"{model.config.name} ({args.method}{'' if args.method == 'exact' else ', n = %d' % model.n})")
+        print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
+        for i, (l, w) in enumerate(zip(lam, omega), 1):
+            print(f"{i:>4} {l:>14.8f} {w:>16.6f} {w / 2 / np.pi:>14.6f}")
+
+
+def cmd_zeros(args):
+    model, values, p = _model(args)
+    z = model.zeros(OUTPUT_ALIASES[args.output], args.k, p)
+    if args.json:
+        print(json.dumps({"config": model.config.name, "output": args.output,
+                          "zeros": [[float(v.real), float(v.imag)] for v in z]}))
+    else:
+        for i, v in enumerate(z, 1):
+            print(f"{i:>3}  lambda = {v.real:.8f} {v.imag:+.8f}i   |lambda| = {abs(v):.6f}")
+
+
+def cmd_modes(args):
+    args.method = "system_modes"
+    model, values, p = _model(args)
+    modes = model.mode_shapes(args.k, p)
+    rows = [{"lambda": md.lam, "omega": md.omega, "phi0": md.phi0, "dphi0": md.dphi0,
+             "phiL": md.phiL} for md in modes]
+    if args.json:
+        print(json.dumps({"config": model.config.name, "modes": rows}))
+    else:
+        print(f"{'mode':>4} {'lambda':>12} {'omega':>12} {'phi(0)':>12} {'phi_x(0)':>12} {'phi(L)':>12}")
+        for i, r in enumerate(rows):
+            print(f"{i:>4} {r['lambda']:>12.6f} {r['omega']:>12.4f} {r['phi0']:>12.6g} "
+                  f"{r['dphi0']:>12.6g} {r['phiL']:>12.6g}")
+
+
+def cmd_bode(args):
+    model, values, p = _model(args)
+    w = np.logspace(np.log10(args.wmin), np.log10(args.wmax), args.points)
+    H = model.frequency_response(w, OUTPUT_ALIASES[args.output], p, zeta=args.zeta)
+    if args.out:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.semilogx(w, 20 * np.log10(np.abs(H)))
+        ax.set_xlabel("omega [rad/s]")
+        ax.set_ylabel(f"|{args.output}/u| [dB]")
+        ax.grid(True, which="both", alpha=0.3)
+        fig.savefig(args.out, dpi=110, bbox_inches="tight")
+    if args.json:
+        print(json.dumps({"omega": w.tolist(), "re": H.real.tolist(), "im": H.imag.tolist()}))
+    elif not args.out:
+        for wi, hi in zip(w[::max(1, len(w) // 20)], H[::max(1, len(w) // 20)]):
+            print(f"{wi:>12.4f} {20 * np.log10(abs(hi)):>10.3f} dB")
+
+
+def cmd_simulate(args):
+    if args.method == "exact":
+        args.method = "system_modes"
+    model, values, p = _model(args)
+    t = np.linspace(0.0, args.tfinal, args.points)
+    _, y, _ = model.simulate(args.torque, t, p, zeta=args.zeta)
+    if args.out:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(len(model.outputs), 1, sharex=True, figsize=(7, 5))
+        for ax, name, col in zip(axes, model.outputs, y.T):
+            ax.plot(t, col)
+            ax.set_ylabel(name)
+            ax.grid(alpha=0.3)
+        axes[-1].set_xlabel("t [s]")
+        fig.savefig(args.out, dpi=110, bbox_inches="tight")
+    if args.json:
+        print(json.dumps({"t": t.tolist(), **{n: y[:, i].tolist()
+                                              for i, n in enumerate(model.outputs)}}))
+    elif not args.out:
+        print(f"{'t':>10} " + " ".join(f"{n:>14}" for n in model.outputs))
+        for i in range(0, len(t), max(1, len(t) // 20)):
+            print(f"{t[i]:>10.5f} " + " ".join(f"{v:>14.6e}" for v in y[i]))
+
+
+def cmd_generate(args):
+    from ..templates import codegen
+    if args.check:
+        problems = codegen.check(progress=_progress)
+        if problems:
+            for pr in problems:
+                print(f"stale: {pr}", file=sys.stderr)
+            print("generated/ is stale: run `flexsym generate` (and commit)", file=sys.stderr)
+            return 1
+        print("generated/ is up to date")
+        return 0
+    names = args.configs or sorted(codegen.read_manifest()) or ["hub_beam"]
+    for name in names:
+        cfg = load_config(name)
+        target = codegen.generate_into(cfg, args.out, progress=_progress)
+        print(f"{cfg.name}: wrote {target}")
+    return 0
+
+
+def cmd_report(args):
+    from .report import write_report
+    cfg = load_config(args.config)
+    out = args.out or f"report/{cfg.name}"
+    path = write_report(cfg.name, out, progress=_progress)
+    print(f"report written to {path}")
+
+
+COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_bode,
+            "simulate": cmd_simulate, "generate": cmd_generate, "report": cmd_report}
+
+
+def main(argv=None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return COMMANDS[args.verb](args) or 0
+    except (UsageError, ConfigError) as exc:
+        print(f"flexsym: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,432 @@
+"""Markdown + PNG report for the hub–beam configuration (Craig, Mattice & Coleman 1990).
+
+    from flexsym.runtime.report import write_report
+    write_report("hub_beam", "/tmp/rep")
+
+Every number in the report is computed here from the flexsym API; nothing published is typed
+in. The only external numbers are the printed Appendix C matrices, read (if present) from
+``configs/reference/craig1990_appendix_c.toml``; that column is skipped when the file is absent.
+Each section is its own function; a failing section is reported in the markdown and the
+report continues.
+"""
+from __future__ import annotations
+
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+import flexsym  # noqa: E402
+
+REFERENCE_C = Path(__file__).resolve().parent.parent / "configs" / "reference" / \
+    "craig1990_appendix_c.toml"
+
+
+# -- formatting helpers -------------------------------------------------------------------------
+def paper_convention(M, K, B, halved=(2, 3)):
+    """Rows of the printed Appendix B A: consistent θ̈ row, q̈ᵢ rows with the coupling halved.
+
+    q̈ᵢ = −(K_ii/M_ii) qᵢ − c M_i0/M_ii θ̈,  c = ½ for i in ``halved`` (the report's slip).
+    """
+    A = -np.linalg.solve(M, K)
+    Bc = np.linalg.solve(M, B).ravel()
+    Ah, Bh = A.copy(), Bc.copy()
+    for i in range(1, M.shape[0]):
+        c = 0.5 if i in halved else 1.0
+        Ah[i] = -c * M[i, 0] * A[0] / M[i, i]
+        Ah[i, i] -= K[i, i] / M[i, i]
+        Bh[i] = -c * M[i, 0] * Bc[0] / M[i, i]
+    return Ah, Bh
+
+
+def _g(x, sig=6):
+    if x is None or (isinstance(x, float) and np.isnan(x)):
+        return "—"
+    if isinstance(x, (complex, np.complexfloating)):
+        sign = "+" if x.imag >= 0 else "−"
+        return f"{x.real:.{sig}g} {sign} {abs(x.imag):.{sig}g}i"
+    x = float(x)
+    return f"{0.0 if x == 0 else x:.{sig}g}"    # no "-0"
+
+
+def _table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for r in rows:
+        out.append("| " + " | ".join(c if isinstance(c, str) else _g(c) for c in r) + " |")
+    return "\n".join(out) + "\n"
+
+
+def _hz(model, lam, p):
+    return model.omega(np.asarray(lam, float), p) / (2 * np.pi)
+
+
+def _paper_state_order(k):
+    """Index permutation from our x = (q, q̇) to the paper's (θ, θ̇, q1, q̇1, ...)."""
+    return np.array([j for i in range(k) for j in (i, k + i)])
+
+
+class _Ctx:
+    def __init__(self, config_name, out_dir, progress):
+        self.config = config_name
+        self.out = Path(out_dir)
+        self.progress = progress
+        self.exact = flexsym.load(config_name, method="exact")
+        self.p = self.exact.params()
+        self.k = 4
+        self.lam_exact = self.exact.eigenvalues(self.k, self.p)
+
+    def model(self, method, n=None):
+        return flexsym.load(self.config, method=method, n=n)
+
+
+# -- 1. exact roots ---------------------------------------------------------------------------
+def section_exact(c: _Ctx):
+    m, p, k = c.exact, c.p, c.k
+    cant = m.zeros("theta", k, p).real
+    tipz = m.zeros("tip", k, p)
+    c.lam_cantilever = cant
+    s = "## 1. Exact roots (Appendix A parameters)\n\n"
+    s += "Parameters: " + ", ".join(f"{n} = {_g(v)}" for n, v in
+                                   zip(m.module.PARAMETERS, p)) + "\n\n"
+    rows = []
+    fc, fs = _hz(m, cant, p), _hz(m, c.lam_exact, p)
+    for i in range(k):
+        z = tipz[i] if i < len(tipz) else None
+        rows.append([str(i + 1), cant[i], fc[i], c.lam_exact[i], fs[i],
+                     _g(z) if z is not None else "—", abs(z) if z is not None else None])
+    s += _table(["i", "cantilever λ (zeros of θ/u)", "cantilever Hz", "system λ", "system Hz",
+                 "tip zero λ (complex)", "|tip zero λ|"], rows)
+    s += ("\nCantilever roots are the zeros of θ/u; system roots are the flexible eigenvalues "
+          "of the pinned hub–beam; the tip zeros y(L)/u lie near arg λ = π/4 "
+          "(right-half-plane zeros in s: non-minimum phase).\n")
+    return s
+
+
+# -- 2. Appendix B ----------------------------------------------------------------------------
+def section_appendix_b(c: _Ctx):
+    p, n = c.p, 3
+    am = c.model("assumed_modes", n)
+    M, K, Bq, _ = am.ritz(p)
+    M0 = am.ritz(am.params({"R": 1e-12}))[0]
+    J = p[list(am.module.PARAMETERS).index("J")]
+    s = "## 2. Appendix B: three cantilever-mode model\n\n"
+    s += f"F1 = M[0,0] − J = {_g(M[0, 0] - J)}\n\n"
+    rows = []
+    for i in range(1, n + 1):
+        F3 = 2 * M0[0, i]
+        F2 = 2 * M[0, i] - F3
+        rows.append([str(i), F2, F3, M[i, i], K[i, i]])
+    s += _table(["i", "F2i (R part of 2M[0,i])", "F3i (2M[0,i] at R→0)", "F4i = M[i,i]",
+                 "F5i = K[i,i]"], rows)
+    A, B, _, _ = am.state_space(p)
+    perm = _paper_state_order(n + 1)
+    Ap, Bp = A[np.ix_(perm, perm)], B[perm]
+    names = []
+    for i in range(n + 1):
+        q = "θ" if i == 0 else f"q{i}"
+        names += [q, q + "̇"]
+    s += "\nState space ẋ = A x + B u, x = (θ, θ̇, q1, q̇1, q2, q̇2, q3, q̇3):\n\n"
+    s += _table(["row"] + names + ["B"],
+                [[names[r]] + [_g(v) for v in Ap[r]] + [_g(Bp[r, 0])] for r in range(len(perm))])
+
+    # paper convention: q2, q3 rows carry half the rigid–flexible coupling
+    Ah, Bh = paper_convention(M, K, Bq)
+    Bh = Bh.reshape(-1, 1)
+    ev = np.linalg.eigvals(Ah)
+    w_h = np.sort(np.sqrt(np.abs(ev.real[np.abs(ev) > 1e-8 * np.max(np.abs(ev))])))
+    lam_h = am.lam_from_omega(w_h, p)
+    lam_c = am.eigenvalues(n, p)
+    s += ("\nThe printed Appendix B A matrix has its q2 and q3 rows built with half the "
+          "rigid–flexible coupling of the q1 row (the corresponding B entries are halved too). "
+          "The \"paper-convention\" variant below reproduces that (to the printed digits): "
+          "q̈ᵢ = −(F5ᵢ/F4ᵢ) qᵢ − c (F2ᵢ+F3ᵢ)/(2F4ᵢ) θ̈ with the consistent θ̈ row and c = ½ for "
+          "i = 2, 3 (c = 1 for q1). It no longer derives from a symmetric mass matrix, so it is "
+          "not a Ritz model any more: a consistent Ritz "
+          "(Rayleigh–Ritz) model can only give eigenvalues at or above the exact ones, and the "
+          "inconsistent one can fall below.\n\n")
+    s += "B′ (paper order, flexible rows): " + ", ".join(
+        f"q̇{i}: {_g(Bh[i, 0])} (consistent {_g(np.linalg.solve(M, Bq)[i, 0])})"
+        for i in range(1, n + 1)) + "\n\n"
+    rows = []
+    for i in range(n):
+        lh = lam_h[i] if i < len(lam_h) else None
+        rows.append([str(i + 1), c.lam_exact[i], lam_c[i], lam_c[i] - c.lam_exact[i],
+                     lh, (lh - c.lam_exact[i]) if lh is not None else None,
+                     "below exact" if lh is not None and lh < c.lam_exact[i] else "above exact"])
+    s += _table(["i", "exact λ", "consistent 3-mode λ", "consistent − exact",
+                 "paper-convention λ", "paper − exact", "paper vs exact"], rows)
+    return s
+
+
+# -- 3. Appendix C ----------------------------------------------------------------------------
+def _load_reference_c():
+    if not REFERENCE_C.exists():
+        return None, f"`{REFERENCE_C.name}` not found in configs/reference — column skipped."
+    import tomllib
+    data = tomllib.loads(REFERENCE_C.read_text())
+
+    def full(rows, scale):
+        n = len(rows[0]) if len(rows[0]) >= len(rows) else len(rows)
+        n = max(n, len(rows))
+        A = np.zeros((n, n))
+        for i, r in enumerate(rows):
+            r = list(r)
+            vals = r[i:] if len(r) == n else r      # full row or upper-triangle part only
+            A[i, i:i + len(vals)] = vals
+        A = A + np.triu(A, 1).T
+        return A * float(scale)
+
+    M = full(data["M_upper_scaled"], data.get("M_scale", 1.0))
+    K = full(data["K_upper_scaled"], data.get("K_scale", 1.0))
+    return (M, K), f"printed matrices read from `{REFERENCE_C.name}` (value × scale)."
+
+
+def section_appendix_c(c: _Ctx):
+    import scipy.linalg as sla
+    p = c.p
+    fem = c.model("fem", 6)
+    M, K = fem.ritz(p)[:2]
+    w2 = np.sort(sla.eigh(K, M, eigvals_only=True))[:7]
+    lam_f = fem.lam_from_omega(np.sqrt(np.clip(w2, 0, None)), p)
+    ref, note = None, ""
+    try:
+        ref, note = _load_reference_c()
+    except Exception as e:  # bad file: report and skip
+        note = f"could not read `{REFERENCE_C.name}`: {e!r} — column skipped."
+    w2r = lamr = None
+    if ref is not None:
+        Mr, Kr = ref
+        w2r = np.sort(np.real(sla.eigvals(Kr, Mr)))[:7]
+        lamr = fem.lam_from_omega(np.sqrt(np.clip(w2r, 0, None)), p)
+        note += (f" Printed model size {Mr.shape[0]}×{Mr.shape[0]} (ours {M.shape[0]}×"
+                 f"{M.shape[0]}); its smallest ω² is {_g(w2r[0])} rather than 0 because of the "
+                 "rounding of the printed entries (λ shown from |ω|, clipped at 0).")
+    exact_lam = np.r_[0.0, c.lam_exact, [np.nan] * 2]
+    try:
+        exact_lam = np.r_[0.0, c.exact.eigenvalues(6, p)]
+    except Exception:
+        pass
+    exact_w2 = c.exact.omega(exact_lam, p) ** 2
+    s = "## 3. Appendix C: six-element finite-element model\n\n"
+    header = ["mode", "FEM ω² (rad²/s²)", "FEM λ", "exact ω²", "exact λ"]
+    if ref is not None:
+        header += ["printed App. C ω²", "printed App. C λ"]
+    rows = []
+    for i in range(7):
+        r = [str(i), w2[i], lam_f[i], exact_w2[i], exact_lam[i]]
+        if ref is not None:
+            r += [w2r[i] if i < len(w2r) else None, lamr[i] if i < len(lamr) else None]
+        rows.append(r)
+    s += _table(header, rows)
+    s += f"\nPrinted matrices: {note}\n"
+    return s
+
+
+# -- 4. convergence -----------------------------------------------------------------------------
+def _rate(ns, errs, last=3):
+    ok = [(n, e) for n, e in zip(ns, errs) if e is not None and np.isfinite(e) and e > 1e-12]
+    ok = ok[-last:]
+    if len(ok) < 2:
+        return None
+    x, y = np.log([o[0] for o in ok]), np.log([o[1] for o in ok])
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def section_convergence(c: _Ctx):
+    p, k, ex = c.p, c.k, c.lam_exact
+    fem_ns = [2, 3, 4, 6, 8, 12, 16, 24]
+    am_ns = list(range(1, 13))
+    fem_err = {}
+    for n in fem_ns:
+        lam = c.model("fem", n).eigenvalues(k, p)
+        fem_err[n] = np.abs(lam - ex) / ex
+    am_err = {}
+    for n in am_ns:
+        kk = min(k, n)
+        lam = c.model("assumed_modes", n).eigenvalues(kk, p)
+        e = [None] * k
+        for i in range(kk):
+            e[i] = abs(lam[i] - ex[i]) / ex[i]
+        am_err[n] = e
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
+    for i in range(k):
+        axs[0].loglog(fem_ns, [fem_err[n][i] for n in fem_ns], "o-", label=f"λ{i + 1}")
+        nn = [n for n in am_ns if am_err[n][i] is not None]
+        axs[1].loglog(nn, [max(am_err[n][i], 1e-17) for n in nn], "s-", label=f"λ{i + 1}")
+    axs[0].set(title="FEM (Hermite elements)", xlabel="elements n", ylabel="relative error of λ")
+    axs[1].set(title="Assumed (cantilever) modes", xlabel="modes n",
+               ylabel="relative error of λ")
+    for a in axs:
+        a.grid(True, which="both", alpha=0.3)
+        a.legend()
+    fig.tight_layout()
+    fig.savefig(c.out / "convergence.png", dpi=110)
+    plt.close(fig)
+    s = "## 4. Convergence of λ1..λ4 (relative error vs exact)\n\n![convergence](convergence.png)\n\n"
+    s += "FEM:\n\n" + _table(["n"] + [f"λ{i + 1}" for i in range(k)],
+                             [[str(n)] + [_g(fem_err[n][i], 3) for i in range(k)]
+                              for n in fem_ns])
+    s += "\nObserved rate (slope of log error vs log n, last 3 points above 1e-12): " + ", ".join(
+        f"λ{i + 1}: {_g(_rate(fem_ns, [fem_err[n][i] for n in fem_ns]), 3)}"
+        for i in range(k)) + "\n\n"
+    s += "Assumed modes:\n\n" + _table(["n"] + [f"λ{i + 1}" for i in range(k)],
+                                       [[str(n)] + [_g(am_err[n][i], 3) for i in range(k)]
+                                        for n in am_ns])
+    s += "\nObserved rate (same rule): " + ", ".join(
+        f"λ{i + 1}: {_g(_rate(am_ns, [am_err[n][i] for n in am_ns]), 3)}"
+        for i in range(k)) + "\n"
+    return s
+
+
+# -- 5. step response ---------------------------------------------------------------------------
+def section_step(c: _Ctx):
+    t = np.linspace(0.0, 0.05, 501)
+    runs = {
+        "system modes, 30 (reference)": c.model("system_modes", 30),
+        "assumed modes, 4": c.model("assumed_modes", 4),
+        "system modes, 4": c.model("system_modes", 4),
+        "FEM, 6 elements": c.model("fem", 6),
+    }
+    res = {}
+    for name, m in runs.items():
+        c.progress(f"  step: {name}")
+        _, y, _ = m.simulate(1.0, t, params=c.p)
+        res[name] = y
+    ref = res["system modes, 30 (reference)"]
+    fig, axs = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    ith, itip = runs["assumed modes, 4"].outputs.index("theta"), \
+        runs["assumed modes, 4"].outputs.index("tip")
+    for name, y in res.items():
+        ls = "-" if "reference" in name else "--"
+        axs[0].plot(t * 1e3, y[:, itip], ls, label=name)
+        axs[1].plot(t * 1e3, y[:, ith], ls, label=name)
+    axs[0].set(ylabel="tip y(L) (in)", title="Unit step torque (1 lbf·in)")
+    axs[1].set(ylabel="hub angle θ (rad)", xlabel="t (ms)")
+    for a in axs:
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(c.out / "step.png", dpi=110)
+    plt.close(fig)
+    early = t <= 0.005 + 1e-12
+    rows = []
+    for name, y in res.items():
+        i = int(np.argmin(y[early, itip]))
+        mn = y[early, itip][i]
+        rows.append([name, mn, f"{t[early][i] * 1e3:.3g}", "negative" if mn < 0 else "non-negative",
+                     float(np.min(y[:, itip])), f"{t[int(np.argmin(y[:, itip]))] * 1e3:.3g}",
+                     y[-1, itip], y[-1, ith],
+                     np.max(np.abs(y[:, itip] - ref[:, itip])),
+                     np.max(np.abs(y[:, ith] - ref[:, ith]))])
+    s = "## 5. Step response (unit step torque, t ∈ [0, 0.05] s, 501 points)\n\n![step](step.png)\n\n"
+    s += _table(["model", "min tip y, first 5 ms (in)", "at t (ms)", "sign", "min tip y, 0–50 ms",
+                 "at t (ms)", "tip y(0.05)",
+                 "θ(0.05)", "max |Δtip| vs ref", "max |Δθ| vs ref"], rows)
+    s += ("\nA negative early minimum means the tip first moves opposite to the torque "
+          "(non-minimum-phase tip response). In the first 5 ms the tip has barely moved (the "
+          "bending response has not yet built up), so the early minimum is tiny; the pronounced "
+          "opposite-direction dip of the whole window is listed beside it.\n")
+    return s
+
+
+# -- 6. Bode ----------------------------------------------------------------------------------
+def section_bode(c: _Ctx):
+    w = np.logspace(0, 4, 800)
+    models = {"exact": c.exact, "system modes, 4": c.model("system_modes", 4),
+              "assumed modes, 4": c.model("assumed_modes", 4), "FEM, 6 elements": c.model("fem", 6)}
+    fig, axs = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    rows = []
+    for name, m in models.items():
+        ls = "-" if name == "exact" else "--"
+        db = {}
+        for ax, out in zip(axs, ("theta", "tip")):
+            h = m.frequency_response(w, output=out, params=c.p)
+            db[out] = 20 * np.log10(np.abs(h) + 1e-300)
+            ax.semilogx(w, db[out], ls, lw=1, label=name)
+        rows.append([name] + [db[o][i] for o in ("theta", "tip") for i in (0, 399, 799)])
+    axs[0].set(ylabel="|θ/u| (dB)", title="Frequency response")
+    axs[1].set(ylabel="|y(L)/u| (dB)", xlabel="ω (rad/s)")
+    for a in axs:
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=8)
+        a.set_ylim(-200, 40)
+    fig.tight_layout()
+    fig.savefig(c.out / "bode.png", dpi=110)
+    plt.close(fig)
+    s = "## 6. Bode magnitude (ω = 10⁰..10⁴ rad/s, 800 points, undamped)\n\n![bode](bode.png)\n\n"
+    s += _table(["model"] + [f"{o} dB @ {_g(w[i], 4)} rad/s" for o in ("θ/u", "y(L)/u")
+                             for i in (0, 399, 799)], rows)
+    return s
+
+
+# -- 7. parameter sweeps ------------------------------------------------------------------------
+def section_sweeps(c: _Ctx):
+    m, p = c.exact, c.p
+    cant = getattr(c, "lam_cantilever", None)
+    f_cant = _hz(m, (cant if cant is not None else m.zeros("theta", 1, p).real)[0], p)[0]
+    s = "## 7. Fundamental frequency vs disk radius and inertia\n\n"
+    sweeps = {"R": (np.linspace(0.5, 30.0, 40), "disk radius R (in)", "fundamental_vs_R.png",
+                    False),
+              "J": (np.logspace(-2, 2, 40), "disk inertia J (lbf·in·s²)", "fundamental_vs_J.png",
+                    True)}
+    for name, (vals, label, png, logx) in sweeps.items():
+        c.progress(f"  sweep {name}: {len(vals)} points")
+        f = np.empty(len(vals))
+        for i, v in enumerate(vals):
+            pv = m.params({name: float(v)})
+            f[i] = _hz(m, m.eigenvalues(1, pv), pv)[0]
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        (ax.semilogx if logx else ax.plot)(vals, f, "o-", ms=3, label="first system frequency")
+        ax.axhline(f_cant, color="k", ls="--", label=f"cantilever fundamental ({f_cant:.4g} Hz)")
+        ax.axvline(p[list(m.module.PARAMETERS).index(name)], color="gray", ls=":",
+                   label=f"Appendix A {name}")
+        ax.set(xlabel=label, ylabel="Hz", title=f"Fundamental frequency vs {name}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(c.out / png, dpi=110)
+        plt.close(fig)
+        idx = np.unique(np.r_[0, np.arange(0, len(vals), 8), len(vals) - 1])
+        s += f"![{name}]({png})\n\n" + _table([label, "first system frequency (Hz)",
+                                               "ratio to cantilever"],
+                                              [[vals[i], f[i], f[i] / f_cant] for i in idx]) + "\n"
+    s += (f"Cantilever fundamental (clamped beam, independent of R and J): {_g(f_cant)} Hz. "
+          "The pinned system frequency is always above it and tends to it as J → ∞.\n")
+    return s
+
+
+SECTIONS = [("exact roots", section_exact), ("Appendix B", section_appendix_b),
+            ("Appendix C", section_appendix_c), ("convergence", section_convergence),
+            ("step response", section_step), ("Bode", section_bode),
+            ("parameter sweeps", section_sweeps)]
+
+
+def write_report(config_name: str, out_dir: str, progress=print) -> Path:
+    """Write ``out_dir/report.md`` and PNG plots; returns the report path."""
+    t0 = time.time()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    progress(f"report: loading {config_name}")
+    c = _Ctx(config_name, out, progress)
+    parts = [f"# flexsym report: {config_name}\n\nAll values computed by flexsym "
+             f"(flexsym {flexsym.__version__}).\n"]
+    for title, fn in SECTIONS:
+        ts = time.time()
+        progress(f"report: {title} ...")
+        try:
+            parts.append(fn(c))
+        except Exception as e:
+            progress(f"report: {title} FAILED: {e!r}")
+            parts.append(f"## {title}\n\n**Section failed:** `{e!r}`\n\n```\n"
+                         f"{traceback.format_exc()}```\n")
+        progress(f"report: {title} done ({time.time() - ts:.1f} s)")
+    parts.append(f"\n---\nGenerated in {time.time() - t0:.1f} s.\n")
+    path = out / "report.md"
+    path.write_text("\n".join(parts))
+    progress(f"report: wrote {path} ({time.time() - t0:.1f} s)")
+    return path

@@ -1,0 +1,95 @@
+"""generated/ is current, deterministic, and the compiled library is guarded by its hash."""
+import ctypes
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import flexsym
+from flexsym.derive.config import load_config
+from flexsym.runtime import loader
+from flexsym.templates import codegen
+
+
+@pytest.fixture(scope="module")
+def fresh():
+    return codegen.generate(load_config("hub_beam"))
+
+
+def test_generate_check_passes():
+    r = subprocess.run([sys.executable, "-m", "flexsym.runtime.cli", "generate", "--check"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+def test_byte_identical_regeneration(fresh):
+    again = codegen.generate(load_config("hub_beam"))
+    assert again == fresh
+    for name, text in fresh.items():
+        assert (codegen.GENERATED_DIR / "hub_beam" / name).read_text() == text, name
+
+
+def test_provenance_headers(fresh):
+    digest = codegen.input_hash(load_config("hub_beam"))
+    for name, text in fresh.items():
+        if name.endswith(".json"):
+            assert json.loads(text)["input_hash"] == digest
+            continue
+        head = text[:600]
+        assert "DO NOT EDIT" in head and digest in head and "operation count" in head, name
+
+
+def test_manifest_records_inputs():
+    entry = codegen.read_manifest()["hub_beam"]
+    assert entry["input_hash"] == codegen.input_hash(load_config("hub_beam"))
+    assert "derive/variational.py" in entry["sources"]
+    assert "templates/casadi_module.py.j2" in entry["sources"]
+
+
+def test_check_detects_drift(tmp_path, monkeypatch):
+    gen = tmp_path / "generated"
+    import shutil
+    shutil.copytree(codegen.GENERATED_DIR, gen)
+    path = gen / "hub_beam" / "hub_beam.h"
+    path.write_text(path.read_text().replace("N_EXACT 5", "N_EXACT 6"))
+    monkeypatch.setattr(codegen, "GENERATED_DIR", gen)
+    monkeypatch.setattr(codegen, "MANIFEST", gen / "manifest.json")
+    problems = codegen.check()
+    assert any("hub_beam.h: stale" in p for p in problems)
+
+
+def test_assumption_change_goes_to_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("FLEXSYM_CACHE", str(tmp_path))
+    m = flexsym.load("hub_beam", "exact", assumptions={"tip_mass": True})
+    assert m.folder != codegen.GENERATED_DIR / "hub_beam"
+    # a tip body lowers every frequency; exact and FEM (same energies) agree
+    base = flexsym.load("hub_beam").eigenvalues(3)
+    heavy = m.eigenvalues(3, {"M_tip": 1e-4, "J_tip": 0.0})
+    assert np.all(heavy < base)
+    fem = flexsym.load("hub_beam", "fem", 24, assumptions={"tip_mass": True})
+    assert np.allclose(fem.eigenvalues(3, {"M_tip": 1e-4, "J_tip": 0.0}), heavy, rtol=1e-5)
+
+
+def test_library_from_other_inputs_is_refused(tmp_path, monkeypatch):
+    m = flexsym.load("hub_beam")
+    m.function("characteristic")
+    monkeypatch.setenv("FLEXSYM_CACHE", str(tmp_path))
+    lib = loader.library(m.folder, "hub_beam", m.digest)
+    fake = "0" * 64
+    target = tmp_path / "lib" / f"hub_beam-{fake[:16]}"
+    target.mkdir(parents=True)
+    (target / "libhub_beam.so").write_bytes(lib.read_bytes())
+    with pytest.raises(loader.BuildError, match="different inputs"):
+        loader.library(m.folder, "hub_beam", fake)
+    handle = ctypes.CDLL(str(lib))
+    D, dD = ctypes.c_double(), ctypes.c_double()
+    handle.hub_beam_characteristic_D.argtypes = [ctypes.c_double, ctypes.POINTER(ctypes.c_double),
+                                                 ctypes.POINTER(ctypes.c_double),
+                                                 ctypes.POINTER(ctypes.c_double)]
+    p = (ctypes.c_double * 6)(*m.params())
+    root = m.eigenvalues(1)[0]
+    assert handle.hub_beam_characteristic_D(root, p, ctypes.byref(D), ctypes.byref(dD)) == 0
+    D1 = np.linalg.det(m.characteristic(root + 0.1, m.params())[0][0])
+    assert abs(D.value) < 1e-10 * abs(D1) / 0.1 * 10 and dD.value != 0
