@@ -2,7 +2,9 @@
 
     python bench/bench_eig.py [--quick] [--points N] [--baseline-points n]
 
-Compiled path (``find_roots_batch``): the generated characteristic function (compiled C,
+Compiled path: ``Model.eigenvalues_batch`` — the generated C root finder (bracketing on D,
+trough probe for close pairs, safeguarded Newton with the AD derivative, all in C; the same
+grid). Second compiled variant (``find_roots_batch``): the generated characteristic function (compiled C,
 casadi.external) is mapped over the λ grid × ALL parameter points at once (in chunks), the
 row-equilibrated D and D' come from batched numpy determinants, sign changes of D give the
 brackets, and every bracket of every point is polished simultaneously by a vectorized
@@ -205,8 +207,23 @@ def make_baseline(k):
     def D_grid_loop(p):
         return np.array([D_scalar(x, p) for x in grid])
 
+    def roots_marching(p):
+        """Scalar march along the grid, stopping at the k-th bracket (as the C path does)."""
+        out, Da = [], D_scalar(grid[0], p)
+        for a, b in zip(grid[:-1], grid[1:]):
+            Db = D_scalar(b, p)
+            if Da * Db < 0:
+                out.append(brentq(D_scalar, a, b, args=(p,), xtol=1e-14,
+                                  rtol=4 * np.finfo(float).eps, maxiter=200))
+                if len(out) == k:
+                    break
+            Da = Db
+        return np.array(out + [np.nan] * (k - len(out)))
+
     def roots(p, vectorized):
-        D = D_grid_vec(p) if vectorized else D_grid_loop(p)
+        if not vectorized:
+            return roots_marching(p)
+        D = D_grid_vec(p)
         out = []
         for i in np.nonzero(D[:-1] * D[1:] < 0)[0]:
             out.append(brentq(D_scalar, grid[i], grid[i + 1], args=(p,), xtol=1e-14,
@@ -238,12 +255,19 @@ def main():
     P[:, names.index("R")] = rng.uniform(1.0, 10.0, N)
     P[:, names.index("J")] = rng.uniform(0.1, 2.0, N)
 
-    char = BatchChar(m.function("characteristic"))
-    # warm-up: library load and construction of the mapped Functions (one-time costs)
-    find_roots_batch(char, P[:min(N, 500)], k, model=m)
+    # compiled path: the generated C root finder (bracketing + trough probe + Newton, all in C)
+    m.eigenvalues_batch(P[:10], k)                      # warm-up: compile/load the library
     t0 = time.perf_counter()
-    R_c, n_fb = find_roots_batch(char, P, k, model=m)
+    R_c = m.eigenvalues_batch(P, k)
     t_c = time.perf_counter() - t0
+
+    # a second compiled variant: generated M(λ) mapped over grid × points, numpy dets
+    char = BatchChar(m.function("characteristic"))
+    nmap = min(N, 2000)
+    find_roots_batch(char, P[:min(nmap, 500)], k, model=m)
+    t0 = time.perf_counter()
+    R_m, n_fb = find_roots_batch(char, P[:nmap], k, model=m)
+    t_m = time.perf_counter() - t0
 
     base, order = make_baseline(k)
     assert list(order) == names, (order, names)
@@ -255,19 +279,22 @@ def main():
     R_l = np.array([base(P[i], False) for i in range(nl)])
     t_l = time.perf_counter() - t0
 
-    # the library's scalar path on a few points, for reference
+    # the library's numpy path (pure CasADi module + find_roots) on a few points
+    ms = flexsym.load("hub_beam", method="exact", backend="casadi")
     ns = min(nb, 50)
     t0 = time.perf_counter()
-    R_s = np.array([m.eigenvalues(k, params=P[i]) for i in range(ns)])
+    R_s = np.array([ms.eigenvalues(k, params=P[i]) for i in range(ns)])
     t_s = time.perf_counter() - t0
 
     rel = lambda A, B: np.nanmax(np.abs(A - B) / np.maximum(1.0, np.abs(B)))
     err_v, err_l, err_s = rel(R_c[:nb], R_v), rel(R_c[:nl], R_l), rel(R_c[:ns], R_s)
+    err_m = rel(R_c[:nmap], R_m)
 
     pc = t_c / N
     rows = [
-        (f"compiled find_roots_batch ({N} pts)", N, t_c, pc),
-        (f"library m.eigenvalues, scalar ({ns} pts)", ns, t_s, t_s / ns),
+        (f"compiled C root finder, eigenvalues_batch ({N} pts)", N, t_c, pc),
+        (f"compiled M(λ) mapped + numpy batch ({nmap} pts)", nmap, t_m, t_m / nmap),
+        (f"numpy find_roots on the casadi module ({ns} pts)", ns, t_s, t_s / ns),
         (f"baseline lambdify vec-grid+brentq ({nb} pts)", nb, t_v, t_v / nb),
         (f"baseline lambdify loop-grid+brentq ({nl} pts)", nl, t_l, t_l / nl),
     ]
@@ -279,11 +306,13 @@ def main():
     print("baseline per-point times measured on the subset and extrapolated to "
           f"{N} points: vec {t_v / nb * N:.1f} s, loop {t_l / nl * N:.1f} s")
     print(f"max rel. root difference compiled vs baseline-vec ({nb} pts): {err_v:.2e}, "
-          f"vs baseline-loop ({nl}): {err_l:.2e}, vs m.eigenvalues ({ns}): {err_s:.2e}  "
-          f"-> {'OK' if max(err_v, err_l, err_s) < 1e-10 else 'MISMATCH'} (tol 1e-10)")
-    print(f"ratio per point: baseline-vec / compiled = {t_v / nb / pc:.1f}x, "
-          f"baseline-loop / compiled = {t_l / nl / pc:.1f}x, "
-          f"m.eigenvalues / compiled = {t_s / ns / pc:.1f}x   (goal >= 100x)")
+          f"vs baseline-loop ({nl}): {err_l:.2e}, vs mapped ({nmap}): {err_m:.2e}, "
+          f"vs numpy find_roots ({ns}): {err_s:.2e}  "
+          f"-> {'OK' if max(err_v, err_l, err_s, err_m) < 1e-10 else 'MISMATCH'} (tol 1e-10)")
+    print(f"ratio per point (plain baseline = scalar lambdify + brentq, marching): "
+          f"{t_l / nl / pc:.1f}x   (goal >= 100x)")
+    print(f"ratio per point vs the vectorized-grid baseline: {t_v / nb / pc:.1f}x; "
+          f"vs numpy find_roots on the casadi module: {t_s / ns / pc:.1f}x")
 
 
 if __name__ == "__main__":

@@ -91,5 +91,17 @@ def library(folder: Path, name: str, digest: str, progress=None) -> Path:
 
 
 @lru_cache(maxsize=None)
+def handle(lib: str, prefix: str) -> ctypes.CDLL:
+    """ctypes view of the flexsym helpers in the library (root finder, D(λ))."""
+    h = ctypes.CDLL(lib)
+    dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+    f = getattr(h, f"{prefix}_eigenvalues_batch")
+    f.argtypes = [ctypes.c_int, dp, ctypes.c_int, ctypes.c_double, ctypes.c_double,
+                  ctypes.c_double, ctypes.c_double, dp, ip]
+    f.restype = ctypes.c_int
+    return h
+
+
+@lru_cache(maxsize=None)
 def external(lib: str, function: str) -> ca.Function:
     return ca.external(function, lib)

@@ -25,6 +25,7 @@ from . import loader
 from .roots import det_and_derivative, find_roots
 
 METHODS = ("exact", "assumed_modes", "system_modes", "fem")
+ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL = 0.05, 0.05, 1e-13   # grid ≪ root spacing (≈ π)
 
 
 @dataclass
@@ -117,10 +118,32 @@ class Model:
         return np.sqrt(np.abs(np.asarray(omega, float)) / np.sqrt(w2))
 
     def exact_roots(self, k, p, lam_max=None):
+        """First k roots of D(λ): in C (compiled backend) or with numpy (casadi backend)."""
         lam_max = lam_max or float(self.config.method_option("exact", "lambda_max", 200))
+        if self.backend == "compiled":
+            return self.eigenvalues_batch(np.asarray(p, float).reshape(1, -1), k, lam_max)[0]
         roots = find_roots(lambda g: self.D(g, p), k, lam_max=lam_max)
         if len(roots) < k:
             raise ConfigError(f"only {len(roots)} roots below lambda_max = {lam_max:g}")
+        return roots
+
+    def eigenvalues_batch(self, P, k, lam_max=None, step=ROOT_STEP, tol=ROOT_TOL):
+        """First k exact roots for each row of P (points × parameters), all in compiled C."""
+        import ctypes
+        lam_max = lam_max or float(self.config.method_option("exact", "lambda_max", 200))
+        self.function("characteristic")  # builds / checks the library
+        h = loader.handle(self._lib, self.config.name)
+        P = np.ascontiguousarray(P, dtype=float)
+        if P.ndim != 2 or P.shape[1] != self.dims["n_params"]:
+            raise ConfigError(f"P must be (points, {self.dims['n_params']})")
+        roots = np.zeros((P.shape[0], k))
+        found = np.zeros(P.shape[0], dtype=np.intc)
+        dp = ctypes.POINTER(ctypes.c_double)
+        getattr(h, f"{self.config.name}_eigenvalues_batch")(
+            P.shape[0], P.ctypes.data_as(dp), k, ROOT_LAM_MIN, lam_max, step, tol,
+            roots.ctypes.data_as(dp), found.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        if np.any(found < k):
+            raise ConfigError(f"only {found.min()} roots below lambda_max = {lam_max:g}")
         return roots
 
     # -- eigenvalues (all methods) ----------------------------------------------------------
