@@ -30,9 +30,20 @@ xi = sp.Symbol("xi", real=True)
 s = sp.Symbol("s")
 
 
-def scaled_basis(order_x: int = 0):
-    """The four basis functions of Y'''' = (λ/L)⁴Y in ξ, and their ξ-derivatives."""
-    funcs = [sp.sin(lam * xi), sp.cos(lam * xi), sp.exp(-lam * xi), sp.exp(lam * (xi - 1))]
+def scaled_basis(order_x: int = 0, kind: str = "real"):
+    """The four basis functions of Y'''' = (λ/L)⁴Y in ξ, and their ξ-derivatives.
+
+    ``real``: sin λξ, cos λξ, e^{−λξ}, e^{λ(ξ−1)} — bounded by 1 for real λ ≥ 0.
+    ``complex``: e^{iλξ}, e^{−iλ(ξ−1)}, e^{−λξ}, e^{λ(ξ−1)} — bounded by 1 for λ in the first
+    quadrant (used for complex zeros, where sin λξ and cos λξ grow like e^{Im λ}).
+    """
+    if kind == "real":
+        funcs = [sp.sin(lam * xi), sp.cos(lam * xi), sp.exp(-lam * xi), sp.exp(lam * (xi - 1))]
+    elif kind == "complex":
+        funcs = [sp.exp(sp.I * lam * xi), sp.exp(-sp.I * lam * (xi - 1)), sp.exp(-lam * xi),
+                 sp.exp(lam * (xi - 1))]
+    else:
+        raise ValueError(kind)
     return [sp.diff(f, xi, order_x) for f in funcs]
 
 
@@ -80,13 +91,13 @@ def _end_value(f, W):
     return sp.diff(W, x, k).subs(x, f.args[0])
 
 
-def derive_exact(eom: EquationsOfMotion, outputs: dict) -> ExactModel:
+def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> ExactModel:
     system = eom.system
     L, rhoA, EI = system.length, system.mass_per_length, system.bending_stiffness
     Theta, U = sp.symbols("Theta U")
     c = sp.symbols("c1:5")
     frame = system.frame_offset + x
-    Y = sum(ci * fi for ci, fi in zip(c, [f.subs(xi, x / L) for f in scaled_basis()]))
+    Y = sum(ci * fi for ci, fi in zip(c, [f.subs(xi, x / L) for f in scaled_basis(0, basis)]))
     W = Y - frame * Theta
 
     # s² from the field equation: EI Y'''' + ρA s² Y = 0 with Y'''' = (λ/L)⁴ Y.
@@ -134,7 +145,8 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict) -> ExactModel:
         expr = sp.expand(expr)
         out_rows[name] = sp.Matrix([[expr.coeff(z) for z in unknowns]])
 
-    basis = sp.Matrix([[sp.diff(f, xi, k) / L ** k for f in scaled_basis()] for k in range(4)])
+    basis_rows = sp.Matrix([[sp.diff(f, xi, k) / L ** k for f in scaled_basis(0, basis)]
+                            for k in range(4)])
 
     # Modal kinetic energy: velocities replaced by the mode's amplitudes.
     w, theta = system.field, system.theta
@@ -147,7 +159,7 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict) -> ExactModel:
     rigid_mass = sp.integrate(2 * system.density_T.xreplace(rigid), (x, 0, L)) \
         + 2 * (system.point_T.xreplace(rigid).subs(x, L) + system.discrete_T.xreplace(
             {sp.diff(theta, t): 1}))
-    return ExactModel(matrix, rhs, out_rows, [str(z) for z in unknowns], basis,
+    return ExactModel(matrix, rhs, out_rows, [str(z) for z in unknowns], basis_rows,
                       (system.frame_offset + L * xi), kinetic_density, sp.expand(lumped),
                       -s2, sp.expand(rigid_mass), degrees)
 

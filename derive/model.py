@@ -58,6 +58,7 @@ def derive_configuration(cfg: Configuration) -> Derivation:
     eom = hamilton(system)
     hub_eq = reduce_coordinate_equations(eom)[system.theta]
     ex = derive_exact(eom, cfg.outputs)
+    ex_c = derive_exact(eom, cfg.outputs, basis="complex")   # for complex λ (zeros)
     n_am = int(cfg.method_option("assumed_modes", "max_modes", 12))
     am = assumed_modes(system, cfg.outputs, n_am)
     el = finite_element(system)
@@ -68,9 +69,9 @@ def derive_configuration(cfg: Configuration) -> Derivation:
     C_exact = sp.Matrix.vstack(*[ex.outputs[o] for o in out_names])
     a, b = sp.symbols("lam_re lam_im", real=True)
     lam_c = sp.Symbol("lam")
-    Mr, Mi = _complex_parts(ex.matrix, a, b)
-    br, bi = _complex_parts(ex.rhs, a, b)
-    Cr, Ci = _complex_parts(C_exact, a, b)
+    Mr, Mi = _complex_parts(ex_c.matrix, a, b)
+    br, bi = _complex_parts(ex_c.rhs, a, b)
+    Cr, Ci = _complex_parts(sp.Matrix.vstack(*[ex_c.outputs[o] for o in out_names]), a, b)
     n = ex.matrix.shape[0]
     z = sp.symbols(f"z0:{n}")
     kin_d = ex.kinetic_density.subs({sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)})
@@ -85,7 +86,8 @@ def derive_configuration(cfg: Configuration) -> Derivation:
                       ("C", C_exact.subs(lam, lam_c))],
                      [("dM", "M", "lam")]),
         FunctionSpec("characteristic_complex",
-                     "Re/Im of M, b, C at complex λ = lam_re + i lam_im, and ∂/∂lam_re.",
+                     "Re/Im of M, b, C at complex λ = lam_re + i lam_im (exponential basis, "
+                     "bounded in the first quadrant), and ∂/∂lam_re.",
                      [("lam_re", [a]), ("lam_im", [b]), ("p", psyms)],
                      [("M_re", Mr), ("M_im", Mi), ("b_re", br), ("b_im", bi),
                       ("C_re", Cr), ("C_im", Ci)],

@@ -57,6 +57,8 @@ def build_parser():
     e = sub.add_parser("eig", help="natural frequencies")
     _common(e)
     e.add_argument("-k", type=int, default=4)
+    e.add_argument("--verify", action="store_true",
+                   help="cross-check the exact root count against an FEM of the same energies")
     z = sub.add_parser("zeros", help="transmission zeros")
     _common(z)
     z.add_argument("--output", default="tip", choices=sorted(OUTPUT_ALIASES))
@@ -125,13 +127,23 @@ def cmd_eig(args):
     omega = model.omega(lam, p)
     result = {"config": model.config.name, "method": args.method, "params": values,
               "lambda": lam.tolist(), "omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()}
+    if args.verify:
+        if args.method not in ("exact", "system_modes"):
+            raise ConfigError("--verify applies to the exact roots (method exact or system_modes)")
+        problems = model.verify_root_count(lam, p)
+        result["verified"] = not problems
+        for pr in problems:
+            print(f"flexsym: root count check failed: {pr}", file=sys.stderr)
     if args.json:
         print(json.dumps(result))
     else:
+        if args.verify:
+            print("root count verified against FEM" if result["verified"] else "ROOT COUNT MISMATCH")
         print(f"{model.config.name} ({args.method}{'' if args.method == 'exact' else ', n = %d' % model.n})")
         print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
         for i, (l, w) in enumerate(zip(lam, omega), 1):
             print(f"{i:>4} {l:>14.8f} {w:>16.6f} {w / 2 / np.pi:>14.6f}")
+    return 0 if result.get("verified", True) else 1
 
 
 def cmd_zeros(args):

@@ -220,9 +220,34 @@ class Model:
                     found.append(lam)
         uniq = []
         for z in sorted(found, key=abs):
+            if abs(z.imag) < 1e-12 * abs(z):   # a real zero: drop the rounding-level imaginary part
+                z = complex(z.real, 0.0)
             if all(abs(z - u) > 1e-8 * max(1, abs(z)) for u in uniq):
                 uniq.append(z)
         return np.array(uniq[:k])
+
+    def verify_root_count(self, roots, params=None, elements=None):
+        """Cross-check exact roots against an FEM of the same energies.
+
+        FEM eigenvalues are Ritz upper bounds converging as h⁴; with enough elements exactly one
+        FEM eigenvalue lies in [λₖ, λₖ(1 + 1e-3)] for every exact λₖ and none is left over below
+        the last one (FEM may dip 1e-5 below through eigh rounding on fine meshes). Returns a
+        list of problems (empty when the count agrees)."""
+        p = self.params(params)
+        roots = np.asarray(roots, float)
+        n_el = elements or max(24, int(4 * roots[-1]))
+        fem = Model(self.config, "fem", n_el, "casadi")
+        lf = fem.eigenvalues(len(roots) + 2, p)
+        problems = []
+        below = lf[lf < roots[-1] * (1 + 1e-3)]
+        if len(below) != len(roots):
+            problems.append(f"{len(roots)} exact roots but {len(below)} FEM roots below "
+                            f"{roots[-1]:.6g} ({n_el} elements)")
+        else:
+            rel = below / roots - 1
+            if np.any(rel < -1e-5) or np.any(rel > 1e-3):   # eigh rounding at fine meshes
+                problems.append(f"FEM and exact roots disagree (relative {rel.min():.2e}..{rel.max():.2e})")
+        return problems
 
     def _output_index(self, output):
         if output not in self.outputs:

@@ -93,3 +93,12 @@ def test_library_from_other_inputs_is_refused(tmp_path, monkeypatch):
     assert handle.hub_beam_characteristic_D(root, p, ctypes.byref(D), ctypes.byref(dD)) == 0
     D1 = np.linalg.det(m.characteristic(root + 0.1, m.params())[0][0])
     assert abs(D.value) < 1e-10 * abs(D1) / 0.1 * 10 and dD.value != 0
+
+
+def test_hub_radius_assumption(tmp_path, monkeypatch):
+    """R removed by the assumption equals R → 0 with it."""
+    monkeypatch.setenv("FLEXSYM_CACHE", str(tmp_path))
+    m0 = flexsym.load("hub_beam", assumptions={"hub_radius": False})
+    assert "R" not in m0.module.PARAMETERS
+    tiny = flexsym.load("hub_beam").eigenvalues(3, {"R": 1e-9})
+    assert np.allclose(m0.eigenvalues(3), tiny, rtol=1e-9)

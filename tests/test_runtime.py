@@ -28,9 +28,11 @@ def test_step_response_non_minimum_phase():
     t = np.linspace(0, 0.05, 501)
     ref = flexsym.load("hub_beam", "system_modes", 30).simulate(1.0, t)[1]
     am = flexsym.load("hub_beam", "assumed_modes", 4).simulate(1.0, t)[1]
-    tip = ref[:, 1]
-    assert tip.min() < 0 and np.argmin(tip) < np.argmax(ref[:, 0] > 0) + 400
-    assert ref[-1, 0] > 0                                    # the disk turns positive
+    tip, theta = ref[:, 1], ref[:, 0]
+    assert np.all(theta[1:] > 0)                             # the disk turns positive at once
+    first = np.argmax(np.abs(tip) > 0.05 * np.abs(tip).max())   # above truncation ringing
+    assert tip[first] < 0                                    # the tip starts the other way
+    assert tip.min() < -0.1 * tip.max()                      # and clearly so
     assert np.all(np.max(np.abs(am - ref), axis=0) < 0.05 * np.max(np.abs(ref), axis=0))
 
 

@@ -1,0 +1,45 @@
+"""The CLI contract scripts rely on (JSON shapes, --set/--param/--method/--modes/-k)."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*argv):
+    r = subprocess.run([sys.executable, "-m", "flexsym.runtime.cli", *argv], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def test_eig_json_contract():
+    out = json.loads(run("eig", "hub_beam", "--set", "appendix_a", "--param", "R=5.625",
+                         "-k", "3", "--json", "--verify"))
+    assert set(out) >= {"config", "method", "params", "lambda", "omega", "hz"}
+    assert out["config"] == "hub_beam" and out["method"] == "exact" and out["verified"]
+    assert len(out["lambda"]) == 3 and out["params"]["R"] == 5.625
+    assert out["hz"][0] == pytest.approx(out["omega"][0] / (2 * 3.141592653589793))
+
+
+@pytest.mark.parametrize("method, n", [("assumed_modes", "6"), ("fem", "10"), ("system_modes", "4")])
+def test_eig_methods_agree(method, n):
+    ex = json.loads(run("eig", "hub_beam", "-k", "2", "--json"))["lambda"]
+    out = json.loads(run("eig", "hub_beam", "--method", method, "--modes", n, "-k", "2", "--json"))
+    assert out["lambda"] == pytest.approx(ex, rel=1e-4)
+
+
+def test_zeros_and_modes_json():
+    z = json.loads(run("zeros", "hub_beam", "--output", "hub", "-k", "2", "--json"))["zeros"]
+    assert [round(re, 3) for re, im in z] == [1.875, 4.694] and all(im == 0 for _, im in z)
+    modes = json.loads(run("modes", "hub_beam", "-k", "2", "--json"))["modes"]
+    assert modes[0]["lambda"] == 0 and len(modes) == 3
+    assert set(modes[1]) == {"lambda", "omega", "phi0", "dphi0", "phiL"}
+
+
+def test_apparatus_set_and_other_verbs(tmp_path):
+    out = json.loads(run("eig", "hub_beam", "--set", "apparatus", "-k", "1", "--json"))
+    assert out["params"]["J"] == 0.57301 and 7.5 < out["hz"][0] < 9.5
+    run("bode", "hub_beam", "--out", str(tmp_path / "b.png"))
+    run("simulate", "hub_beam", "--method", "fem", "--modes", "6", "--out", str(tmp_path / "s.png"))
+    assert (tmp_path / "b.png").stat().st_size > 1000 and (tmp_path / "s.png").stat().st_size > 1000
