@@ -84,7 +84,18 @@ def build_parser():
     r = sub.add_parser("report", help="write the report folder (markdown + PNG)")
     r.add_argument("config")
     r.add_argument("--out", default=None)
+    for extension in _extensions():
+        extension.register(sub, _common)
     return parser
+
+
+def _extensions():
+    """CLI verbs that live in their own modules (controllers: tune, export-c, ...)."""
+    import importlib
+    import importlib.util
+    names = ["cli_control"]
+    return [importlib.import_module(f"{__package__}.{n}") for n in names
+            if importlib.util.find_spec(f"{__package__}.{n}") is not None]
 
 
 def _overrides(items):
@@ -253,7 +264,10 @@ COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_
 def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
-        return COMMANDS[args.verb](args) or 0
+        commands = dict(COMMANDS)
+        for extension in _extensions():
+            commands.update(extension.COMMANDS)
+        return commands[args.verb](args) or 0
     except (UsageError, ConfigError) as exc:
         print(f"flexsym: error: {exc}", file=sys.stderr)
         return 2
