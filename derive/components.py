@@ -1,13 +1,23 @@
 """Physical components: each one adds kinetic energy, potential energy and virtual work.
 
-Kinematics (Craig, Mattice & Coleman 1990, seed 000): a rigid hub of radius R turns by θ(t);
-a beam clamped radially to its rim carries the elastic deflection w(x, t), 0 ≤ x ≤ L, so the
-inertial lateral displacement of a beam point is y(x, t) = (R + x) θ(t) + w(x, t).
+A configuration is a chain of rigid bodies and 1-D continua. Rigid bodies own a rotation
+coordinate (θ of a hub, ψ of a rotor); continua own a field on 0 ≤ x ≤ L_f; a continuum's end may
+be *attached* to a rigid body, which identifies that body's coordinate with the field's end value
+(a torsion shaft between rotor and hub: ψ ≡ φ(0, t), θ ≡ φ(L_s, t)).
 
-- ``hub``:   T = ½ J θ̇²,  δW = u δθ; the beam root is clamped to it: w(0) = w'(0) = 0.
+Kinematics (Craig, Mattice & Coleman 1990, seed 000; Kural & Ozkaya, seed 001): a beam clamped
+radially to the rim (radius R) of a hub turning by θ(t) carries the elastic deflection w(x, t),
+so a beam point moves laterally by y(x, t) = (R + x) θ(t) + w(x, t).
+
+- ``hub``:    T = ½ J θ̇²;  the beam root is clamped to it: w(0) = w'(0) = 0.
+- ``rotor``:  T = ½ J_R ψ̇²  (motor armature).
 - ``euler_bernoulli_beam``: T = ½ ∫ ρA ẏ² dx,  V = ½ ∫ EI w''² dx
-  (no rotary inertia, shear, axial force — each a separate assumption to add later).
-- ``tip_mass``: T = ½ M ẏ(L)² + ½ J_tip (θ̇ + ẇ'(L))²  (a rigid body at x = L).
+  (no rotary inertia, shear or axial force — each a separate assumption to add later);
+  section ``round`` (E, ρ, d: A = πd²/4, I = πd⁴/64) or ``general`` (E, ρ, A, I).
+- ``torsion_shaft``: T = ½ ∫ ρ_s I_s φ̇² dx,  V = ½ ∫ G I_s φ'² dx  (wave equation), its ends
+  attached to the rigid bodies named by ``root`` and ``tip``.
+- ``tip_mass``: T = ½ M ẏ(L)² + ½ J_tip (θ̇ + ẇ'(L))²  (a rigid body at the beam tip).
+- an input ``torque`` on a rigid body adds δW = u δq.
 """
 from __future__ import annotations
 
@@ -20,58 +30,128 @@ x, t = sp.symbols("x t", real=True)
 
 @dataclass(frozen=True)
 class ParameterSpec:
-    kind: str              # length, modulus, density, inertia, mass
+    kind: str              # length, modulus, density, inertia, mass, ...
     constraint: str = "positive"   # positive | nonnegative
     doc: str = ""
 
 
 @dataclass
-class System:
-    """The Lagrangian of a hub–beam family, assembled from components.
-
-    ``density_T``/``density_V`` are integrated over 0 ≤ x ≤ L; ``point_T`` terms are evaluated at
-    ``x = L`` (written in the x-jet of w, explicit ``x`` replaced by L); ``discrete_T`` depend on
-    the rigid coordinates only; ``forces`` maps a coordinate to its generalized force.
-    """
-    length: sp.Symbol = None
-    field: sp.Function = None           # w(x, t)
-    coords: list = dc_field(default_factory=list)
+class Field:
+    """A 1-D continuum: its unknown, energy densities and end bodies."""
+    name: str
+    func: sp.Expr                 # f(x, t)
+    length: sp.Symbol
+    order: int                    # 4: bending (Euler–Bernoulli), 2: wave (torsion)
+    component: str
     density_T: sp.Expr = sp.Integer(0)
     density_V: sp.Expr = sp.Integer(0)
-    point_T: sp.Expr = sp.Integer(0)    # at x = L
+    point_T: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
+                                                       "tip": sp.Integer(0)})
+    clamped_root: bool = False
+    frame: tuple = None           # (coordinate q, offset R): y = (R + x) q + w
+    inertia: sp.Expr = None       # coefficient of ½ f_t² per unit length (ρA, ρ_s I_s)
+    stiffness: sp.Expr = None     # EI or G I_s
+
+    def end(self, which):
+        return 0 if which == "root" else self.length
+
+    def frame_displacement(self, at=x):
+        if self.frame is None:
+            return sp.Integer(0)
+        q, offset = self.frame
+        return (offset + at) * q
+
+    def absolute_velocity(self):
+        """ẏ(x, t) = (R + x) θ̇ + ẇ (x-jet of the field)."""
+        return sp.diff(self.frame_displacement(x), t) + sp.diff(self.func, t)
+
+
+@dataclass
+class System:
+    """The Lagrangian of a configuration, assembled from its components."""
+    fields: list = dc_field(default_factory=list)
+    coords: list = dc_field(default_factory=list)
+    coordinate_of: dict = dc_field(default_factory=dict)   # component name -> coordinate
     discrete_T: sp.Expr = sp.Integer(0)
     discrete_V: sp.Expr = sp.Integer(0)
     forces: dict = dc_field(default_factory=dict)
-    clamped_at_root: bool = False
-    frame_offset: sp.Expr = sp.Integer(0)   # y = (frame_offset + x) θ + w
     inputs: list = dc_field(default_factory=list)
-    symbols: dict = dc_field(default_factory=dict)  # parameter name -> Symbol
-    mass_per_length: sp.Expr = None
-    bending_stiffness: sp.Expr = None
+    identified: dict = dc_field(default_factory=dict)      # coordinate -> (Field, "root"|"tip")
+    symbols: dict = dc_field(default_factory=dict)         # parameter name -> Symbol
+    hub_frame: tuple = None                                # (θ, R) of the hub
+
+    # -- the beam carried by the hub (most methods are about it) ------------------------------
+    @property
+    def beam(self) -> Field:
+        return next(f for f in self.fields if f.order == 4)
+
+    @property
+    def field(self):
+        return self.beam.func
+
+    @property
+    def length(self):
+        return self.beam.length
 
     @property
     def theta(self):
-        return self.coords[0]
+        return self.beam.frame[0]
+
+    @property
+    def frame_offset(self):
+        return self.beam.frame[1]
+
+    @property
+    def mass_per_length(self):
+        return self.beam.inertia
+
+    @property
+    def bending_stiffness(self):
+        return self.beam.stiffness
+
+    @property
+    def density_T(self):
+        return self.beam.density_T
+
+    @property
+    def density_V(self):
+        return self.beam.density_V
+
+    @property
+    def point_T(self):
+        return self.beam.point_T["tip"]
+
+    @property
+    def clamped_at_root(self):
+        return self.beam.clamped_root
+
+    def field_named(self, name) -> Field:
+        return next(f for f in self.fields if f.name == name)
+
+    def free_coords(self):
+        """Rigid coordinates not identified with a field end (they get their own equation)."""
+        return [q for q in self.coords if q not in self.identified]
 
     def frame_displacement(self, at):
-        """Rigid-body lateral displacement (R + x)·θ of the beam line at ``at``."""
-        return (self.frame_offset + at) * self.theta
-
-    def absolute_velocity(self):
-        """ẏ(x, t) = (R + x) θ̇ + ẇ, in the x-jet of w."""
-        return sp.diff(self.frame_displacement(x), t) + sp.diff(self.field, t)
+        return self.beam.frame_displacement(at)
 
 
 class Component:
     roles: dict = {}
+    options: dict = {}      # option -> (default, allowed values)
+    connections: tuple = ()
 
     @classmethod
-    def parameter_roles(cls, assumptions) -> list[str]:
+    def parameter_roles(cls, assumptions, options) -> list[str]:
         return list(cls.roles)
 
     @classmethod
-    def contribute(cls, system: System, sym: dict, assumptions: dict) -> None:
+    def contribute(cls, system: System, sym: dict, assumptions: dict, decl) -> None:
         raise NotImplementedError
+
+
+def _rotation(name):
+    return sp.Function(name, real=True)(t)
 
 
 class Hub(Component):
@@ -79,40 +159,83 @@ class Hub(Component):
              "inertia": ParameterSpec("inertia", doc="hub inertia J about its axis")}
 
     @classmethod
-    def parameter_roles(cls, assumptions):
+    def parameter_roles(cls, assumptions, options):
         return ["radius", "inertia"] if assumptions.get("hub_radius", True) else ["inertia"]
 
     @classmethod
-    def contribute(cls, system, sym, assumptions):
-        theta = sp.Function("theta", real=True)(t)
-        u = sp.Function("u", real=True)(t)
+    def contribute(cls, system, sym, assumptions, decl):
+        theta = _rotation("theta")
         system.coords.append(theta)
-        system.inputs.append(u)
+        system.coordinate_of[decl.name] = theta
         system.discrete_T += sym["inertia"] * sp.diff(theta, t) ** 2 / 2
-        system.forces[theta] = system.forces.get(theta, 0) + u
-        system.frame_offset = sym["radius"] if assumptions.get("hub_radius", True) else 0
-        system.clamped_at_root = True
+        radius = sym["radius"] if assumptions.get("hub_radius", True) else sp.Integer(0)
+        system.hub_frame = (theta, radius)
+
+
+class Rotor(Component):
+    roles = {"inertia": ParameterSpec("inertia", doc="rotor (motor armature) inertia J_R")}
+
+    @classmethod
+    def contribute(cls, system, sym, assumptions, decl):
+        psi = _rotation("psi")
+        system.coords.append(psi)
+        system.coordinate_of[decl.name] = psi
+        system.discrete_T += sym["inertia"] * sp.diff(psi, t) ** 2 / 2
 
 
 class EulerBernoulliBeam(Component):
     roles = {"modulus": ParameterSpec("modulus", doc="Young's modulus E"),
              "density": ParameterSpec("density", doc="mass density ρ"),
              "diameter": ParameterSpec("length", doc="round section diameter d"),
+             "area": ParameterSpec("area", doc="section area A (general section)"),
+             "second_moment": ParameterSpec("second moment", doc="area moment I (general)"),
              "length": ParameterSpec("length", doc="beam length L")}
+    options = {"section": ("round", ("round", "general"))}
 
     @classmethod
-    def contribute(cls, system, sym, assumptions):
-        d = sym["diameter"]
-        area = sp.pi * d ** 2 / 4          # A = π d²/4
-        second_moment = sp.pi * d ** 4 / 64  # I = π d⁴/64
+    def parameter_roles(cls, assumptions, options):
+        if options.get("section", "round") == "round":
+            return ["modulus", "density", "diameter", "length"]
+        return ["modulus", "density", "area", "second_moment", "length"]
+
+    @classmethod
+    def contribute(cls, system, sym, assumptions, decl):
+        if decl.options.get("section", "round") == "round":
+            d = sym["diameter"]
+            area, second_moment = sp.pi * d ** 2 / 4, sp.pi * d ** 4 / 64
+        else:
+            area, second_moment = sym["area"], sym["second_moment"]
         rhoA = sym["density"] * area
         EI = sym["modulus"] * second_moment
         w = sp.Function("w", real=True)(x, t)
-        system.field = w
-        system.length = sym["length"]
-        system.mass_per_length, system.bending_stiffness = rhoA, EI
-        system.density_T += rhoA * system.absolute_velocity() ** 2 / 2
-        system.density_V += EI * sp.diff(w, x, 2) ** 2 / 2
+        if system.hub_frame is None:
+            raise ValueError("a beam needs a hub to be clamped to")
+        beam = Field("w", w, sym["length"], 4, decl.name, clamped_root=True,
+                     frame=system.hub_frame, inertia=rhoA, stiffness=EI)
+        beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
+        beam.density_V = EI * sp.diff(w, x, 2) ** 2 / 2
+        system.fields.append(beam)
+
+
+class TorsionShaft(Component):
+    roles = {"shear_modulus": ParameterSpec("modulus", doc="shear modulus G"),
+             "polar_moment": ParameterSpec("second moment", doc="polar area moment I_s"),
+             "density": ParameterSpec("density", doc="mass density ρ_s"),
+             "length": ParameterSpec("length", doc="shaft length L_s")}
+    connections = ("root", "tip")
+
+    @classmethod
+    def contribute(cls, system, sym, assumptions, decl):
+        phi = sp.Function("phi", real=True)(x, t)
+        GI = sym["shear_modulus"] * sym["polar_moment"]
+        rhoI = sym["density"] * sym["polar_moment"]
+        shaft = Field("phi", phi, sym["length"], 2, decl.name, inertia=rhoI, stiffness=GI)
+        shaft.density_T = rhoI * sp.diff(phi, t) ** 2 / 2
+        shaft.density_V = GI * sp.diff(phi, x) ** 2 / 2
+        system.fields.append(shaft)
+        for end in ("root", "tip"):
+            body = decl.options[end]
+            system.identified[system.coordinate_of[body]] = (shaft, end)
 
 
 class TipMass(Component):
@@ -121,16 +244,19 @@ class TipMass(Component):
                                               doc="tip body inertia J_tip about its centre")}
 
     @classmethod
-    def contribute(cls, system, sym, assumptions):
-        # Written in the x-jet of w; the variational engine evaluates point terms at x = L.
-        omega_tip = sp.diff(system.theta, t) + sp.diff(system.field, x, t)
-        system.point_T += (sym["mass"] * system.absolute_velocity() ** 2 / 2
-                           + sym["rotary_inertia"] * omega_tip ** 2 / 2)
+    def contribute(cls, system, sym, assumptions, decl):
+        beam = system.beam
+        omega_tip = sp.diff(beam.frame[0], t) + sp.diff(beam.func, x, t)
+        # x-jet of w; the variational engine evaluates point terms at the beam tip
+        beam.point_T["tip"] += (sym["mass"] * beam.absolute_velocity() ** 2 / 2
+                                + sym["rotary_inertia"] * omega_tip ** 2 / 2)
 
 
-COMPONENT_TYPES = {"hub": Hub, "euler_bernoulli_beam": EulerBernoulliBeam, "tip_mass": TipMass}
-# Components that need another one already in place (the beam rides the hub's frame).
-CONTRIBUTION_ORDER = ["hub", "euler_bernoulli_beam", "tip_mass"]
+COMPONENT_TYPES = {"hub": Hub, "rotor": Rotor, "euler_bernoulli_beam": EulerBernoulliBeam,
+                   "torsion_shaft": TorsionShaft, "tip_mass": TipMass}
+# A component may only use what earlier ones have put in place (the beam rides the hub's frame,
+# the shaft joins rotor and hub, the tip mass sits on the beam).
+CONTRIBUTION_ORDER = ["rotor", "hub", "euler_bernoulli_beam", "torsion_shaft", "tip_mass"]
 
 
 def build_system(config) -> System:
@@ -140,10 +266,15 @@ def build_system(config) -> System:
     for comp in comps:
         ctype = COMPONENT_TYPES[comp.type]
         sym = {}
-        for role in ctype.parameter_roles(config.assumptions):
+        for role in ctype.parameter_roles(config.assumptions, comp.options):
             name = comp.params[role]
-            s = sp.Symbol(name, positive=True)
+            s = system.symbols.get(name) or sp.Symbol(name, positive=True)
             sym[role] = s
             system.symbols[name] = s
-        ctype.contribute(system, sym, config.assumptions)
+        ctype.contribute(system, sym, config.assumptions, comp)
+    for iname, spec in config.inputs.items():
+        u = sp.Function(iname, real=True)(t)
+        q = system.coordinate_of[spec["component"]]
+        system.inputs.append(u)
+        system.forces[q] = system.forces.get(q, 0) + u
     return system

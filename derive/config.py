@@ -45,7 +45,7 @@ ASSUMPTIONS = {
     "tip_mass": (False, "a rigid tip body of mass M_tip and rotary inertia J_tip at x = L"),
 }
 INPUT_KINDS = {"torque"}
-OUTPUT_KINDS = {"hub_angle", "tip_position"}
+OUTPUT_KINDS = {"hub_angle", "tip_position", "rotor_angle"}
 METHOD_KEYS = {
     "exact": {"lambda_max"},
     "assumed_modes": {"modes", "max_modes"},
@@ -84,6 +84,7 @@ class ComponentDecl:
     type: str
     params: dict  # role -> parameter name
     when: str | None = None
+    options: dict = field(default_factory=dict)   # section, root/tip connections, ...
 
 
 @dataclass
@@ -111,7 +112,7 @@ class Configuration:
         names = []
         for comp in self.active_components:
             ctype = COMPONENT_TYPES[comp.type]
-            for role in ctype.parameter_roles(self.assumptions):
+            for role in ctype.parameter_roles(self.assumptions, comp.options):
                 names.append(comp.params[role])
         return names
 
@@ -123,7 +124,8 @@ class Configuration:
         return {
             "name": self.name,
             "components": {k: {"type": c.type, "params": dict(sorted(c.params.items())),
-                               "when": c.when} for k, c in sorted(self.components.items())},
+                               "when": c.when, "options": dict(sorted(c.options.items()))}
+                           for k, c in sorted(self.components.items())},
             "assumptions": dict(sorted(self.assumptions.items())),
             "inputs": dict(sorted(self.inputs.items())),
             "outputs": dict(sorted(self.outputs.items())),
@@ -234,9 +236,21 @@ def parse_config(data: dict, source: str = "") -> Configuration:
             raise ConfigError(f"component {cname}: unknown type {ctype_name!r} "
                               f"(known: {', '.join(sorted(COMPONENT_TYPES))})")
         ctype = COMPONENT_TYPES[ctype_name]
-        _no_unknown(table, {"type", "when"} | set(ctype.roles), f"[components.{cname}]")
+        _no_unknown(table, {"type", "when"} | set(ctype.roles) | set(ctype.options)
+                    | set(ctype.connections), f"[components.{cname}]")
+        options = {}
+        for opt, (default, allowed) in ctype.options.items():
+            val = table.get(opt, default)
+            if val not in allowed:
+                raise ConfigError(f"component {cname}: {opt} must be one of {', '.join(allowed)}")
+            options[opt] = val
+        for conn in ctype.connections:
+            if conn not in table:
+                raise ConfigError(f"component {cname}: missing connection {conn!r}")
+            options[conn] = check_identifier(table[conn], f"{cname}.{conn}")
         params = {}
-        for role, spec in ctype.roles.items():
+        for role in ctype.parameter_roles({}, options):
+            spec = ctype.roles[role]
             if role not in table:
                 raise ConfigError(f"component {cname}: missing parameter role {role!r}")
             pname = check_identifier(table[role], f"parameter of {cname}.{role}")
@@ -247,7 +261,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         when = table.get("when")
         if when is not None and when not in ASSUMPTIONS:
             raise ConfigError(f"component {cname}: 'when' names unknown assumption {when!r}")
-        components[cname] = ComponentDecl(cname, ctype_name, params, when)
+        components[cname] = ComponentDecl(cname, ctype_name, params, when, options)
 
     assumptions = {k: d for k, (d, _doc) in ASSUMPTIONS.items()}
     for key, val in _expect_table(data.get("assumptions", {}), "[assumptions]").items():
@@ -261,6 +275,13 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     for required in ("hub", "euler_bernoulli_beam"):
         if types.count(required) != 1:
             raise ConfigError(f"configuration needs exactly one component of type {required!r}")
+    if types.count("rotor") > 1 or types.count("torsion_shaft") > 1:
+        raise ConfigError("this version supports at most one rotor and one torsion shaft")
+    for c in components.values():
+        for conn in COMPONENT_TYPES[c.type].connections:
+            target = components.get(c.options[conn])
+            if target is None or target.type not in ("hub", "rotor"):
+                raise ConfigError(f"component {c.name}: {conn} must name a hub or rotor component")
 
     inputs = {}
     for iname, table in _expect_table(data.get("inputs", {}), "[inputs]").items():

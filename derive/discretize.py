@@ -64,6 +64,8 @@ class RitzModel:
 
 
 def assumed_modes(system: System, outputs: dict, n: int, quadrature: int = 200) -> RitzModel:
+    if len(system.fields) != 1 or len(system.coords) != 1:
+        raise ValueError("assumed modes (cantilever functions) are derived for a hub and one beam")
     L = system.length
     roots = cantilever_roots(n)
     psi = [[sp.Function(f"psi{i}_{k}")(xi) for k in range(3)] for i in range(n)]
@@ -129,16 +131,26 @@ HERMITE = [1 - 3 * zeta ** 2 + 2 * zeta ** 3, h * (zeta - 2 * zeta ** 2 + zeta *
 
 @dataclass
 class ElementModel:
-    mass: sp.Matrix       # 5×5 on (θ, w_a, w'_a, w_b, w'_b), functions of (x_e, h, params)
-    stiffness: sp.Matrix  # 4×4 on the nodal DOFs
-    tip_mass: sp.Matrix   # 3×3 on (θ, w_N, w'_N): point bodies at x = L
-    hub_mass: sp.Expr     # the hub's own inertia on θ
-    input: sp.Matrix      # generalized force on θ per unit input
-    tip_output: sp.Expr   # coefficient of θ in y(L) = (R + L)θ + w_N
+    mass: sp.Matrix         # 5×5 beam element on (θ, w_a, w'_a, w_b, w'_b), in (x_e, h, params)
+    stiffness: sp.Matrix    # 4×4 on the beam element's nodal DOFs
+    tip_mass: sp.Matrix     # 3×3 on (θ, w_N, w'_N): point bodies at the beam tip
+    coord_mass: sp.Matrix   # rigid bodies on the coordinates (θ, ψ, ...)
+    coord_input: sp.Matrix  # generalized force on each coordinate per unit input
+    tip_output: sp.Expr     # coefficient of θ in y(L) = (R + L)θ + w_N
+    shaft_mass: sp.Matrix = None       # 2×2 linear torsion element, in (h, params)
+    shaft_stiffness: sp.Matrix = None
+    layout: dict = None     # coordinate names, frame index, shaft end coordinates
+
+
+LINEAR = [1 - zeta, zeta]
 
 
 def finite_element(system: System) -> ElementModel:
-    """Element matrices from the same energy densities (Hermite cubics, exact in ζ)."""
+    """Element matrices from the same energy densities, exact in ζ.
+
+    Beam: Hermite cubics (C¹); torsion shaft: linear elements (C⁰), whose end nodes are the
+    rigid coordinates the shaft is attached to (rotor ψ, hub θ).
+    """
     qd = sp.symbols("thd qd1:5")
     q = sp.symbols("th q1:5")
     w_t = sum(N * v for N, v in zip(HERMITE, qd[1:]))
@@ -157,5 +169,34 @@ def finite_element(system: System) -> ElementModel:
     vel = {sp.diff(w, x, t): tq[2], sp.diff(w, t): tq[1], sp.diff(theta, t): tq[0]}
     P2 = sp.expand(2 * system.point_T.xreplace(vel).subs(x, system.length))
     Pt = sp.hessian(P2, list(tq)) / 2
-    Mdisc, B = _discrete(system, [qd[0]], [q[0]])
-    return ElementModel(Me, Ke, Pt, Mdisc[0, 0], B, system.frame_offset + system.length)
+
+    cd = sp.symbols(f"cd0:{len(system.coords)}")
+    D2 = sp.expand(2 * system.discrete_T.xreplace(
+        {sp.diff(c, t): v for c, v in zip(system.coords, cd)}))
+    Mc = sp.hessian(D2, list(cd)) / 2
+    u = system.inputs[0]
+    Bc = sp.Matrix([sp.diff(system.forces.get(c, 0), u) for c in system.coords])
+    layout = {"coords": [c.func.__name__ for c in system.coords],
+              "frame": system.coords.index(theta), "shaft": None}
+    shaft_M = shaft_K = None
+    shafts = [f for f in system.fields if f.order == 2]
+    if shafts:
+        sh = shafts[0]
+        sd, sq = sp.symbols("sd0:2"), sp.symbols("sq0:2")
+        f_t = sum(N * v for N, v in zip(LINEAR, sd))
+        f_x = sum(sp.diff(N, zeta) / h * v for N, v in zip(LINEAR, sq))
+        T2 = sp.expand(2 * sh.density_T.xreplace({sp.diff(sh.func, t): f_t}))
+        V2 = sp.expand(2 * sh.density_V.xreplace({sp.diff(sh.func, x): f_x}))
+        shaft_M = (sp.hessian(T2, list(sd)) / 2).applyfunc(
+            lambda e: sp.factor_terms(h * sp.integrate(e, (zeta, 0, 1))))
+        shaft_K = (sp.hessian(V2, list(sq)) / 2).applyfunc(
+            lambda e: sp.factor_terms(h * sp.integrate(e, (zeta, 0, 1))))
+        ends = {which: None for which in ("root", "tip")}
+        for c, (fld, which) in system.identified.items():
+            if fld is sh:
+                ends[which] = system.coords.index(c)
+        if None in ends.values():
+            raise ValueError("a torsion shaft must have both ends attached to rigid bodies")
+        layout["shaft"] = ends
+    return ElementModel(Me, Ke, Pt, Mc, Bc, system.frame_offset + system.length,
+                        shaft_M, shaft_K, layout)

@@ -1,18 +1,22 @@
 """Exact solution by separation of variables: boundary matrix M(λ), D(λ), transfer functions.
 
-With harmonic motion w = W(x) eˢᵗ, θ = Θ eˢᵗ, u = U eˢᵗ and the inertial variable
-Y(x) = W(x) + (R + x)Θ, the field equation EI W'''' + ρA((R+x)s²Θ + s²W) = 0 becomes
-EI Y'''' + ρA s² Y = 0 (the frame motion has no fourth derivative). With s = iω and
-λ⁴ = ω² ρA L⁴ / EI,  Y'''' = (λ/L)⁴ Y, whose solutions are written in the overflow-free basis
+Harmonic motion f = F(x) eˢᵗ, q = Q eˢᵗ, u = U eˢᵗ turns each field equation into an ODE with
+constant coefficients once the beam is written in the inertial variable Y = W + (R + x)Θ
+(EI W'''' + ρA((R+x)s²Θ + s²W) = 0  →  EI Y'''' + ρA s² Y = 0, the frame motion having no
+fourth derivative). With s = iω and the beam eigenvalue λ⁴ = ω² ρA L⁴ / EI:
 
-    Y(ξ) = c₁ sin λξ + c₂ cos λξ + c₃ e^{−λξ} + c₄ e^{λ(ξ−1)},      ξ = x / L,
+- bending field:  Y'''' = (λ/L)⁴ Y,
+    Y = c₁ sin λξ + c₂ cos λξ + c₃ e^{−λξ} + c₄ e^{λ(ξ−1)},  ξ = x/L;
+- torsion field:  G I_s Φ'' + ρ_s I_s ω² Φ = 0,  η = ωL_s √(ρ_s/G)  (= √β λ²),
+    Φ = a₁ sin ηξ + a₂ cos ηξ,  ξ = x/L_s;
 
-(every function bounded by 1 on 0 ≤ ξ ≤ 1, so nothing overflows for large λ). The boundary
-conditions and the reduced hub equation produced by :mod:`.variational` are then linear in
-z = (c₁..c₄, Θ):  M(λ) z = b U.  D(λ) = det M(λ) has the natural frequencies as roots
-(the matrix is kept as a matrix; its determinant is taken numerically), and by Cramer's rule
-
-    Θ/U = N_θ(λ)/D(λ),  N_θ = −det[[M, b], [e_Θ, 0]],   y(L)/U = −det[[M, b], [c_L, 0]] / D(λ).
+every basis function is bounded by 1 on 0 ≤ ξ ≤ 1, so nothing overflows for large λ or η
+(a ``complex`` basis of exponentials does the same for complex λ in the first quadrant).
+A rigid coordinate attached to a field end is that field's end value (Θ = Φ(L_s)); a free one
+is an unknown amplitude. The boundary conditions and the reduced coordinate equations from
+:mod:`.variational` are linear in the unknowns z:  M(λ) z = b U.  D(λ) = det M(λ) has the
+natural frequencies as roots (the matrix is kept as a matrix; its determinant is taken
+numerically), and by Cramer's rule  output/U = −det[[M, b], [c, 0]] / D(λ).
 
 Each row is divided by (1 + λ)^p (p its degree in λ), a positive factor that changes no root.
 """
@@ -23,106 +27,185 @@ from dataclasses import dataclass
 import sympy as sp
 
 from .components import System, t, x
-from .variational import EquationsOfMotion, reduce_coordinate_equations
+from .variational import EquationsOfMotion, boundary_order
 
 lam = sp.Symbol("lam", positive=True)
 xi = sp.Symbol("xi", real=True)
 s = sp.Symbol("s")
 
 
-def scaled_basis(order_x: int = 0, kind: str = "real"):
-    """The four basis functions of Y'''' = (λ/L)⁴Y in ξ, and their ξ-derivatives.
+def scaled_basis(order: int = 4, kind: str = "real", arg=lam):
+    """Basis of f⁽ᵒʳᵈᵉʳ⁾ = ±(arg/L)^order f in ξ, bounded by 1 on [0, 1].
 
-    ``real``: sin λξ, cos λξ, e^{−λξ}, e^{λ(ξ−1)} — bounded by 1 for real λ ≥ 0.
-    ``complex``: e^{iλξ}, e^{−iλ(ξ−1)}, e^{−λξ}, e^{λ(ξ−1)} — bounded by 1 for λ in the first
-    quadrant (used for complex zeros, where sin λξ and cos λξ grow like e^{Im λ}).
+    ``real``: sin, cos (and e^{−argξ}, e^{arg(ξ−1)} for order 4) — for real arg ≥ 0;
+    ``complex``: e^{i·argξ}, e^{−i·arg(ξ−1)} (and the same real exponentials) — for arg in the
+    first quadrant (order 4) or upper half plane (order 2), where sin and cos grow like e^{Im}.
     """
     if kind == "real":
-        funcs = [sp.sin(lam * xi), sp.cos(lam * xi), sp.exp(-lam * xi), sp.exp(lam * (xi - 1))]
+        funcs = [sp.sin(arg * xi), sp.cos(arg * xi)]
     elif kind == "complex":
-        funcs = [sp.exp(sp.I * lam * xi), sp.exp(-sp.I * lam * (xi - 1)), sp.exp(-lam * xi),
-                 sp.exp(lam * (xi - 1))]
+        funcs = [sp.exp(sp.I * arg * xi), sp.exp(-sp.I * arg * (xi - 1))]
     else:
         raise ValueError(kind)
-    return [sp.diff(f, xi, order_x) for f in funcs]
+    if order == 4:
+        funcs += [sp.exp(-arg * xi), sp.exp(arg * (xi - 1))]
+    return funcs
+
+
+@dataclass
+class FieldSolution:
+    name: str
+    order: int
+    wavenumber: sp.Expr          # Λ(λ): λ for the beam, η(λ) for a shaft
+    coefficients: list           # symbols
+    basis: sp.Matrix             # rows F, F', ... (d/dx), columns: basis functions at ξ
+    frame: sp.Expr               # R + Lξ for the beam (W = Y − frame·Θ), 0 otherwise
+    slice: tuple                 # (start, stop) in z
 
 
 @dataclass
 class ExactModel:
-    """M(λ) z = b U, plus output rows, the mode basis and the modal kinetic energy."""
+    """M(λ) z = b U, plus output rows, the mode bases and the modal kinetic energy."""
     matrix: sp.Matrix            # n×n, entries in λ and parameters
     rhs: sp.Matrix               # n×1, coefficient of U
     outputs: dict                # name -> 1×n row  (output = row · z)
     unknowns: list               # names of z
-    basis: sp.Matrix             # 4×4: rows Y, Y', Y'', Y''' (d/dx), columns c₁..c₄, at ξ
-    frame: sp.Expr               # (R + Lξ): W = Y − frame·Θ
-    kinetic_density: sp.Expr     # 2T per unit ξ for a mode (velocities → mode amplitudes)
-    kinetic_lumped: sp.Expr      # 2T of hub and point bodies for a mode
+    fields: dict                 # field name -> FieldSolution
+    kinetic_density: sp.Expr     # 2T per unit ξ (all fields) for a mode, velocities → amplitudes
+    kinetic_lumped: sp.Expr      # 2T of rigid and end bodies for a mode
     omega_squared: sp.Expr       # ω² as a function of λ
-    rigid_modal_mass: sp.Expr    # 2T for the rigid rotation θ̇ = 1, ẇ = 0
+    rigid_modal_mass: sp.Expr    # 2T for the rigid rotation of everything at unit rate
     row_degrees: list
 
+    @property
+    def basis(self):             # the beam's (hub–beam compatibility)
+        return self.fields["w"].basis
 
-def _harmonic(expr, system: System, W, Theta, U):
-    """Replace time functions by their harmonic amplitudes (∂ₜ → s)."""
-    theta, u, w = system.theta, system.inputs[0], system.field
-    reps = {}
-    for d in expr.atoms(sp.Derivative):
-        kt = sum(n for v, n in d.variable_count if v == t)
-        kx = sum(n for v, n in d.variable_count if v == x)
-        base = d.expr
-        if base == theta:
-            reps[d] = s ** kt * Theta
-        elif base == w:
-            reps[d] = s ** kt * sp.diff(W, x, kx)
-        elif isinstance(base, sp.Function) and base.func.__name__.startswith("w"):
-            reps[d] = s ** kt * _end_value(base, W)
-    out = expr.xreplace(reps)
-    reps = {theta: Theta, u: U, w: W}
-    for f in out.atoms(sp.Function):
-        if f.func.__name__.startswith("w") and len(f.args) == 2 and f.args[1] == t:
-            reps[f] = _end_value(f, W)
-    return out.xreplace(reps)
+    @property
+    def frame(self):
+        return self.fields["w"].frame
 
 
-def _end_value(f, W):
-    name = f.func.__name__
-    k = 0 if name == "w" else len(name) - 2
-    return sp.diff(W, x, k).subs(x, f.args[0])
+def _coefficient_pair(field_eq, func):
+    """(a, b) of a·f⁽ⁿ⁾ + b·f_tt (+ frame terms) = 0 for the field's top x-derivative."""
+    top = max((d for d in field_eq.atoms(sp.Derivative) if d.expr == func
+               and all(v == x for v, _ in d.variable_count)),
+              key=lambda d: d.derivative_count)
+    a = field_eq.coeff(top)
+    b = field_eq.coeff(sp.diff(func, t, 2))
+    return top.derivative_count, a, b
 
 
 def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> ExactModel:
     system = eom.system
-    L, rhoA, EI = system.length, system.mass_per_length, system.bending_stiffness
-    Theta, U = sp.symbols("Theta U")
-    c = sp.symbols("c1:5")
-    frame = system.frame_offset + x
-    Y = sum(ci * fi for ci, fi in zip(c, [f.subs(xi, x / L) for f in scaled_basis(0, basis)]))
-    W = Y - frame * Theta
+    beam = system.beam
+    U = sp.Symbol("U")
+    # λ from the beam: a Y'''' + b s² Y = 0 with Y'''' = (λ/L)⁴ Y  →  s² = −a λ⁴ / (b L⁴)
+    n_b, a_b, b_b = _coefficient_pair(eom.field_equations[beam.name], beam.func)
+    s2 = sp.simplify(-a_b * lam ** 4 / (b_b * beam.length ** 4))
+    omega2 = -s2
 
-    # s² from the field equation: EI Y'''' + ρA s² Y = 0 with Y'''' = (λ/L)⁴ Y.
-    s2 = sp.solve(sp.Eq(EI * (lam / L) ** 4 + rhoA * s ** 2, 0), s ** 2)
-    s2 = -lam ** 4 * EI / (rhoA * L ** 4) if not s2 else s2[0]
-    field = sp.simplify(_harmonic(eom.field_equation, system, W, Theta, U).subs(s ** 2, s2))
-    if field != 0:
-        raise ValueError(f"basis does not solve the field equation: {field}")
+    solutions, z_syms, unknowns = {}, [], []
+    start = 0
+    for fld in system.fields:
+        n, a, b = _coefficient_pair(eom.field_equations[fld.name], fld.func)
+        if n != fld.order:
+            raise ValueError(f"field {fld.name}: unexpected order {n}")
+        if fld is beam:
+            wave = lam
+        elif n == 2:       # a F'' + b s² F = 0,  s² = −ω²  →  F'' = −(Λ/L)² F, (Λ/L)² = −b ω²/a
+            wave = sp.sqrt(sp.simplify(-b * omega2 / a)) * fld.length
+        else:
+            wave = sp.root(sp.simplify(-b * s2 / a), 4) * fld.length
+        funcs = scaled_basis(n, basis, wave)
+        coeffs = list(sp.symbols(f"{fld.name}_c1:{len(funcs) + 1}"))
+        frame = (fld.frame[1] + fld.length * xi) if fld.frame else sp.Integer(0)
+        rows = sp.Matrix([[sp.diff(f, xi, k) / fld.length ** k for f in funcs]
+                          for k in range(n)])
+        solutions[fld.name] = FieldSolution(fld.name, n, wave, coeffs, rows, frame,
+                                            (start, start + len(coeffs)))
+        start += len(coeffs)
+        z_syms += coeffs
+        unknowns += [str(c) for c in coeffs]
 
-    rows = []
-    for bc in eom.boundary_conditions:
-        rows.append(_harmonic(bc.expr, system, W, Theta, U))
-    reduced = reduce_coordinate_equations(eom, use_natural=False)
-    for q, eq in reduced.items():
-        if eq.has(sp.Integral):
-            raise ValueError(f"coordinate equation for {q} still holds an integral")
-        rows.append(_harmonic(eq, system, W, Theta, U))
-    unknowns = list(c) + [Theta]
+    def field_value(fname, k, at):
+        """F⁽ᵏ⁾(at) of the *physical* field (W = Y − frame·Θ for the beam)."""
+        sol = solutions[fname]
+        fld = system.field_named(fname)
+        xi_at = at / fld.length
+        val = sum(c * e for c, e in zip(sol.coefficients,
+                                        [sp.diff(f, xi, k) / fld.length ** k
+                                         for f in scaled_basis(sol.order, basis, sol.wavenumber)]))
+        val = val.subs(xi, xi_at)
+        if fld.frame is not None:
+            q, offset = fld.frame
+            val -= sp.diff((offset + x), x, k).subs(x, at) * amplitude[q]
+        return val
+
+    amplitude = {}
+    for q in system.coords:
+        if q in system.identified:
+            continue
+        Q = sp.Symbol(f"{q.func.__name__.capitalize()}")
+        amplitude[q] = Q
+        z_syms.append(Q)
+        unknowns.append(str(Q))
+    for q, (fld, which) in system.identified.items():
+        amplitude[q] = None  # filled below (needs the other amplitudes first)
+    for q, (fld, which) in system.identified.items():
+        amplitude[q] = field_value(fld.name, 0, fld.end(which))
+
+    def harmonic(expr):
+        """Time functions → harmonic amplitudes (∂ₜ → s), fields → their solutions."""
+        reps = {}
+        for d in expr.atoms(sp.Derivative):
+            kt = sum(n for v, n in d.variable_count if v == t)
+            kx = sum(n for v, n in d.variable_count if v == x)
+            base = d.expr
+            if base in amplitude:
+                reps[d] = s ** kt * amplitude[base]
+            elif isinstance(base, sp.Function) and len(base.args) == 2 and base.args[1] == t:
+                fname, k = boundary_order(base)
+                if base.args[0] == x:      # the field itself, in the x-jet
+                    reps[d] = s ** kt * _field_x(fname, kx)
+                else:
+                    reps[d] = s ** kt * field_value(fname, k, base.args[0])
+        out = expr.xreplace(reps)
+        reps = {u: U for u in system.inputs}
+        reps.update({q: amplitude[q] for q in system.coords})
+        for f in out.atoms(sp.Function):
+            if len(f.args) == 2 and f.args[1] == t:
+                fname, k = boundary_order(f)
+                reps[f] = _field_x(fname, 0) if f.args[0] == x else field_value(fname, k, f.args[0])
+        return out.xreplace(reps)
+
+    def _field_x(fname, k):
+        fld = system.field_named(fname)
+        sol = solutions[fname]
+        val = sum(c * sp.diff(f, xi, k) / fld.length ** k
+                  for c, f in zip(sol.coefficients, scaled_basis(sol.order, basis, sol.wavenumber)))
+        val = val.subs(xi, x / fld.length)
+        if fld.frame is not None:
+            q, offset = fld.frame
+            val -= sp.diff(offset + x, x, k) * amplitude[q]
+        return val
+
+    for fname, feq in eom.field_equations.items():
+        residual = sp.simplify(sp.expand(harmonic(feq).subs(s ** 2, s2)))
+        if residual != 0:
+            raise ValueError(f"basis does not solve the field equation of {fname}: {residual}")
+
+    rows = [harmonic(bc.expr) for bc in eom.boundary_conditions]
+    rows += [harmonic(eq) for eq in eom.coordinate_equations.values()]
+    if len(rows) != len(z_syms):
+        raise ValueError(f"{len(rows)} conditions for {len(z_syms)} unknowns")
     M_rows, b_rows, degrees = [], [], []
     for r in rows:
         r = sp.expand(r.subs(s ** 2, s2))
         if r.has(s):
             raise ValueError("odd powers of s in a boundary row (damping is not supported here)")
-        coeffs = [r.coeff(z) for z in unknowns]
-        rest = sp.expand(r - sum(cf * z for cf, z in zip(coeffs, unknowns)))
+        coeffs = [r.coeff(z) for z in z_syms]
+        rest = sp.expand(r - sum(cf * z for cf, z in zip(coeffs, z_syms)))
         b = -rest.coeff(U)
         if sp.expand(rest + b * U) != 0:
             raise ValueError(f"boundary row is not linear in the unknowns: {r}")
@@ -137,31 +220,50 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
     out_rows = {}
     for name, spec in outputs.items():
         if spec["kind"] == "hub_angle":
-            expr = Theta
-        elif spec["kind"] == "tip_position":
-            expr = Y.subs(x, L)        # y(L) = (R + L)Θ + W(L)
+            expr = amplitude[beam.frame[0]]
+        elif spec["kind"] == "rotor_angle":
+            psi = next(q for q in system.coords if q.func.__name__ == "psi")
+            expr = amplitude[psi]
+        elif spec["kind"] == "tip_position":   # y(L) = (R + L)Θ + W(L)
+            expr = field_value(beam.name, 0, beam.length) + beam.frame_displacement(
+                beam.length).subs(beam.frame[0], amplitude[beam.frame[0]])
         else:
             raise ValueError(spec["kind"])
         expr = sp.expand(expr)
-        out_rows[name] = sp.Matrix([[expr.coeff(z) for z in unknowns]])
-
-    basis_rows = sp.Matrix([[sp.diff(f, xi, k) / L ** k for f in scaled_basis(0, basis)]
-                            for k in range(4)])
+        out_rows[name] = sp.Matrix([[expr.coeff(z) for z in z_syms]])
 
     # Modal kinetic energy: velocities replaced by the mode's amplitudes.
-    w, theta = system.field, system.theta
-    vel = {sp.diff(w, x, t): sp.diff(W, x), sp.diff(w, t): W, sp.diff(theta, t): Theta}
-    dens = (2 * system.density_T).xreplace(vel)
-    kinetic_density = sp.expand(L * dens.subs(x, L * xi))
-    lumped = (2 * (system.point_T.xreplace(vel).subs(x, L) + system.discrete_T.xreplace(
-        {sp.diff(theta, t): Theta})))
-    rigid = {sp.diff(w, x, t): 0, sp.diff(w, t): 0, sp.diff(theta, t): 1}
-    rigid_mass = sp.integrate(2 * system.density_T.xreplace(rigid), (x, 0, L)) \
-        + 2 * (system.point_T.xreplace(rigid).subs(x, L) + system.discrete_T.xreplace(
-            {sp.diff(theta, t): 1}))
-    return ExactModel(matrix, rhs, out_rows, [str(z) for z in unknowns], basis_rows,
-                      (system.frame_offset + L * xi), kinetic_density, sp.expand(lumped),
-                      -s2, sp.expand(rigid_mass), degrees)
+    dens_total, lumped = sp.Integer(0), sp.Integer(0)
+    vel = {}
+    for q in system.coords:
+        vel[sp.diff(q, t)] = amplitude[q]
+    for fld in system.fields:
+        W = _field_x(fld.name, 0)
+        v = dict(vel)
+        v.update({sp.diff(fld.func, x, t): sp.diff(W, x), sp.diff(fld.func, t): W})
+        dens_total += fld.length * (2 * fld.density_T).xreplace(v).subs(x, fld.length * xi)
+        lumped += 2 * fld.point_T["tip"].xreplace(v).subs(x, fld.length)
+        lumped += 2 * fld.point_T["root"].xreplace(v).subs(x, 0)
+    lumped += 2 * system.discrete_T.xreplace(vel)
+    rigid_mass = _rigid_modal_mass(system)
+    return ExactModel(matrix, rhs, out_rows, unknowns, solutions, sp.expand(dens_total),
+                      sp.expand(lumped), omega2, rigid_mass, degrees)
+
+
+def _rigid_modal_mass(system: System):
+    """2T when every rigid coordinate turns at unit rate and no field deforms elastically.
+
+    Torsion fields turn rigidly with their ends (φ̇ = 1), beams ride their frame (ẇ = 0)."""
+    rig = {sp.diff(q, t): 1 for q in system.coords}
+    total = 2 * system.discrete_T.xreplace(rig)
+    for fld in system.fields:
+        v = dict(rig)
+        elastic = 0 if fld.frame is not None else 1
+        v.update({sp.diff(fld.func, x, t): 0, sp.diff(fld.func, t): elastic})
+        total += sp.integrate(2 * fld.density_T.xreplace(v), (x, 0, fld.length))
+        total += 2 * fld.point_T["tip"].xreplace(v).subs(x, fld.length)
+        total += 2 * fld.point_T["root"].xreplace(v).subs(x, 0)
+    return sp.expand(total)
 
 
 def _lambda_degree(expr) -> int:
@@ -172,4 +274,3 @@ def _lambda_degree(expr) -> int:
     reps = {f: sp.Dummy() for f in expr.atoms(sp.sin, sp.cos, sp.exp)}
     poly = expr.xreplace(reps)
     return int(sp.Poly(poly, lam).degree())
-

@@ -60,7 +60,8 @@ def derive_configuration(cfg: Configuration) -> Derivation:
     ex = derive_exact(eom, cfg.outputs)
     ex_c = derive_exact(eom, cfg.outputs, basis="complex")   # for complex λ (zeros)
     n_am = int(cfg.method_option("assumed_modes", "max_modes", 12))
-    am = assumed_modes(system, cfg.outputs, n_am)
+    # cantilever admissible functions describe one beam on a hub; other chains use FEM
+    am = assumed_modes(system, cfg.outputs, n_am) if len(system.fields) == 1 else None
     el = finite_element(system)
 
     names = cfg.parameters
@@ -76,14 +77,14 @@ def derive_configuration(cfg: Configuration) -> Derivation:
     z = sp.symbols(f"z0:{n}")
     kin_d = ex.kinetic_density.subs({sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)})
     kin_l = ex.kinetic_lumped.subs({sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)})
-    C_am = sp.Matrix.vstack(*[am.outputs[o] for o in out_names])
+    rates = sp.Matrix([sp.diff(sol.wavenumber, lam) for sol in ex.fields.values()])
 
     functions = [
         FunctionSpec("characteristic",
                      "Boundary matrix M(λ), its λ-derivative (AD) and input column b: M z = b U.",
                      [("lam", [lam_c]), ("p", psyms)],
                      [("M", ex.matrix.subs(lam, lam_c)), ("b", ex.rhs.subs(lam, lam_c)),
-                      ("C", C_exact.subs(lam, lam_c))],
+                      ("C", C_exact.subs(lam, lam_c)), ("rates", rates.subs(lam, lam_c))],
                      [("dM", "M", "lam")]),
         FunctionSpec("characteristic_complex",
                      "Re/Im of M, b, C at complex λ = lam_re + i lam_im (exponential basis, "
@@ -95,9 +96,16 @@ def derive_configuration(cfg: Configuration) -> Derivation:
                       ("dC_re", "C_re", "lam_re"), ("dC_im", "C_im", "lam_re"),
                       ("db_re", "b_re", "lam_re"), ("db_im", "b_im", "lam_re")]),
         FunctionSpec("mode_basis",
-                     "Rows Y, Y', Y'', Y''' (d/dx) of the four basis functions at ξ; frame R + Lξ.",
+                     "Rows Y, Y', Y'', Y''' (d/dx) of the beam's basis functions at ξ; frame R + Lξ.",
                      [("xi", [xi]), ("lam", [lam_c]), ("p", psyms)],
                      [("basis", ex.basis.subs(lam, lam_c)), ("frame", sp.Matrix([ex.frame]))]),
+    ] + [
+        FunctionSpec(f"mode_basis_{name}",
+                     f"Rows F, F' (d/dx) of the basis of field {name} at ξ = x/L_{name}.",
+                     [("xi", [xi]), ("lam", [lam_c]), ("p", psyms)],
+                     [("basis", sol.basis.subs(lam, lam_c))])
+        for name, sol in ex.fields.items() if name != system.beam.name
+    ] + [
         FunctionSpec("modal_kinetic",
                      "2T of a mode z: density per unit ξ, and hub + point bodies.",
                      [("xi", [xi]), ("lam", [lam_c]), ("z", list(z)), ("p", psyms)],
@@ -108,24 +116,36 @@ def derive_configuration(cfg: Configuration) -> Derivation:
                      [("omega2", sp.Matrix([ex.omega_squared.subs(lam, lam_c)]))]),
         FunctionSpec("rigid_mode", "2T of the rigid rotation θ̇ = 1 (modal mass of mode 0).",
                      [("p", psyms)], [("mass", sp.Matrix([ex.rigid_modal_mass]))]),
-        FunctionSpec("assumed_modes",
-                     f"M, K, B, C of the {n_am}-cantilever-mode Ritz model (θ, q1..q{n_am}).",
-                     [("p", psyms)],
-                     [("M", am.mass), ("K", am.stiffness), ("B", am.input), ("C", C_am),
-                      ("M_beam", am.beam_mass)]),
         FunctionSpec("fem_element",
-                     "Hermite-cubic element on [x_e, x_e+h]: Me (θ, w_a, w'_a, w_b, w'_b), Ke; "
-                     "tip bodies (θ, w_N, w'_N), hub inertia, input, tip-output θ coefficient.",
+                     "Hermite-cubic beam element on [x_e, x_e+h]: Me (θ, w_a, w'_a, w_b, w'_b), "
+                     "Ke; tip bodies (θ, w_N, w'_N); rigid bodies and input on the coordinates; "
+                     "tip-output θ coefficient.",
                      [("x_e", [x_e]), ("h", [h]), ("p", psyms)],
                      [("Me", el.mass), ("Ke", el.stiffness), ("Mtip", el.tip_mass),
-                      ("Mhub", sp.Matrix([el.hub_mass])), ("Bhub", el.input),
+                      ("Mc", el.coord_mass), ("Bc", el.coord_input),
                       ("tip_frame", sp.Matrix([el.tip_output]))]),
     ]
+    if el.shaft_mass is not None:
+        functions.append(FunctionSpec(
+            "fem_shaft_element", "Linear torsion element of length h: Me, Ke on (φ_a, φ_b).",
+            [("h", [h]), ("p", psyms)], [("Me", el.shaft_mass), ("Ke", el.shaft_stiffness)]))
+    if am is not None:
+        C_am = sp.Matrix.vstack(*[am.outputs[o] for o in out_names])
+        functions.append(FunctionSpec(
+            "assumed_modes",
+            f"M, K, B, C of the {n_am}-cantilever-mode Ritz model (θ, q1..q{n_am}).",
+            [("p", psyms)],
+            [("M", am.mass), ("K", am.stiffness), ("B", am.input), ("C", C_am),
+             ("M_beam", am.beam_mass)]))
     dims = {"n_params": len(names), "n_exact": n, "n_outputs": len(out_names),
             "n_basis": 4, "max_modes": n_am,
             "modes": int(cfg.method_option("assumed_modes", "modes", 4)),
             "elements": int(cfg.method_option("fem", "elements", 6)),
             "system_modes": int(cfg.method_option("system_modes", "modes", 4)),
             "outputs": out_names, "unknowns": ex.unknowns,
-            "cantilever_roots": [float(r) for r in am.roots]}
+            "fields": {name: list(sol.slice) for name, sol in ex.fields.items()},
+            "beam": system.beam.name, "layout": el.layout,
+            "output_kinds": [cfg.outputs[o]["kind"] for o in out_names],
+            "has_assumed_modes": am is not None,
+            "cantilever_roots": [float(r) for r in am.roots] if am is not None else []}
     return Derivation(cfg, names, psyms, eom, hub_eq, ex, am, el, functions, dims)

@@ -1,20 +1,23 @@
-"""Hamilton's principle for one 1-D field w(x, t) on 0 ≤ x ≤ L plus rigid coordinates.
+"""Hamilton's principle for 1-D fields fᵢ(x, t) on 0 ≤ x ≤ Lᵢ coupled to rigid coordinates.
 
-    δ ∫ (T − V) dt + ∫ δW dt = 0,   T − V = ∫₀ᴸ ℓ(x, w, w_t, w_x, w_xt, w_xx, q, q̇) dx
-                                           + ℓ_L(w, w_t, w_x, w_xt at x = L, q, q̇) + ℓ_q(q, q̇)
+    δ ∫ (T − V) dt + ∫ δW dt = 0,
+    T − V = Σᵢ [∫₀^Lᵢ ℓᵢ(x, f, f_t, f_x, f_xt, f_xx, q, q̇) dx + ℓᵢ,root + ℓᵢ,tip] + ℓ_q(q, q̇).
 
 Integrating by parts in t (end variations vanish) and in x gives (Meirovitch, *Analytical
-Methods in Vibrations*, ch. 5):
+Methods in Vibrations*, ch. 5), for each field:
 
-- field equation   ∂ℓ/∂w − D_t ∂ℓ/∂w_t − D_x(∂ℓ/∂w_x − D_t ∂ℓ/∂w_xt) + D_x² ∂ℓ/∂w_xx = 0
-- at each end, the coefficients of δw and δw_x,
-    P_w  = ∂ℓ/∂w_x − D_t ∂ℓ/∂w_xt − D_x ∂ℓ/∂w_xx,   P_wx = ∂ℓ/∂w_xx,
-  (with sign + at x = L, − at x = 0, plus the point Lagrangian's own terms): where the end is
-  clamped the variation vanishes (geometric condition), elsewhere the coefficient vanishes
-  (natural condition);
-- for each rigid coordinate q:  ∫₀ᴸ (∂ℓ/∂q − D_t ∂ℓ/∂q̇) dx + (point and discrete terms) + Q_q = 0.
+- field equation   ∂ℓ/∂f − D_t ∂ℓ/∂f_t − D_x(∂ℓ/∂f_x − D_t ∂ℓ/∂f_xt) + D_x² ∂ℓ/∂f_xx = 0
+- at each end, the coefficients of δf and δf_x,
+    P_f  = ∂ℓ/∂f_x − D_t ∂ℓ/∂f_xt − D_x ∂ℓ/∂f_xx,   P_fx = ∂ℓ/∂f_xx,
+  with sign + at x = L, − at x = 0, plus the end body's own terms. A clamped end makes the
+  variation vanish (geometric condition); otherwise the coefficient vanishes (natural
+  condition);
+- a rigid coordinate q gives  E_q = Σᵢ∫(∂ℓᵢ/∂q − D_t ∂ℓᵢ/∂q̇) dx + (end-body and discrete
+  terms) + Q_q. A free coordinate has its own equation E_q = 0; a coordinate attached to a field
+  end (q ≡ f(end, t), so δq = δf(end)) adds E_q to that end's natural condition — this is how
+  the hub equation becomes the shaft's boundary condition at the hub.
 
-Boundary quantities are written as functions of (end, t): ``w_xx(0, t)``, ``w_xxx(L, t)``.
+Boundary quantities are written as functions of (end, t): ``w_xx(0, t)``, ``phi_x(L_s, t)``.
 """
 from __future__ import annotations
 
@@ -22,45 +25,49 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .components import System, t, x
-
-MAX_ORDER = 4  # x-derivatives of w kept in boundary expressions
+from .components import Field, System, t, x
 
 
-def boundary_function(k: int):
-    """The sympy function standing for ∂ᵏw/∂xᵏ evaluated at an end: w, w_x, w_xx, ..."""
-    return sp.Function("w" if k == 0 else "w_" + "x" * k, real=True)
+def boundary_function(k: int, name: str = "w"):
+    """The sympy function standing for ∂ᵏf/∂xᵏ at an end: w, w_x, w_xx, ..., phi_x, ..."""
+    return sp.Function(name if k == 0 else name + "_" + "x" * k, real=True)
+
+
+def boundary_order(f) -> tuple[str, int]:
+    """(field name, k) of a boundary function such as ``w_xxx`` -> ("w", 3)."""
+    name = f.func.__name__
+    base, _, xs = name.partition("_")
+    return base, len(xs)
 
 
 def at_end(expr: sp.Expr, field: sp.Expr, end) -> sp.Expr:
-    """Evaluate an x-jet expression at x = ``end``: ∂ᵏ∂ₜᵐ w → ∂ₜᵐ w_{x…}(end, t), x → end."""
+    """Evaluate an x-jet expression at x = ``end``: ∂ᵏ∂ₜᵐ f → ∂ₜᵐ f_{x…}(end, t), x → end."""
+    name = field.func.__name__
     reps = {}
-    for d in expr.atoms(sp.Derivative):
+    for d in sp.sympify(expr).atoms(sp.Derivative):
         if d.expr != field:
             continue
         kx = sum(n for v, n in d.variable_count if v == x)
         kt = sum(n for v, n in d.variable_count if v == t)
-        base = boundary_function(kx)(end, t)
+        base = boundary_function(kx, name)(end, t)
         reps[d] = sp.diff(base, t, kt) if kt else base
-    out = expr.xreplace(reps)
-    out = out.xreplace({field: boundary_function(0)(end, t)})
+    out = sp.sympify(expr).xreplace(reps)
+    out = out.xreplace({field: boundary_function(0, name)(end, t)})
     return out.subs(x, end)
 
 
 class _Jet:
-    """Replace the derivatives of w (and q, q̇) by plain symbols to take partial derivatives."""
+    """Replace the derivatives of a field (and of q, q̇) by plain symbols for partials."""
 
     def __init__(self, field, coords):
-        w = field
-        self.items = {
-            "w": w, "w_t": sp.diff(w, t), "w_x": sp.diff(w, x), "w_xt": sp.diff(w, x, t),
-            "w_xx": sp.diff(w, x, 2),
-        }
+        f = field
+        self.items = {"f": f, "f_t": sp.diff(f, t), "f_x": sp.diff(f, x),
+                      "f_xt": sp.diff(f, x, t), "f_xx": sp.diff(f, x, 2)}
         for i, q in enumerate(coords):
             self.items[f"q{i}"] = q
             self.items[f"qd{i}"] = sp.diff(q, t)
         self.syms = {k: sp.Dummy(k) for k in self.items}
-        # xreplace works top-down, so ∂²w/∂x∂t is matched whole before w inside it.
+        # xreplace works top-down, so ∂²f/∂x∂t is matched whole before f inside it.
         self.forward = {self.items[k]: self.syms[k] for k in self.items}
         self.back = {self.syms[k]: self.items[k] for k in self.items}
 
@@ -70,73 +77,103 @@ class _Jet:
 
 @dataclass
 class BoundaryCondition:
-    end: object          # 0 or the length symbol
+    field: str           # name of the field
+    end: object          # 0 or the field's length symbol
     kind: str            # "geometric" or "natural"
-    variation: str       # "w" or "w_x": the variation this condition answers
-    expr: sp.Expr        # expr = 0
+    variation: str       # "w", "w_x", "phi", ...: the variation this condition answers
+    expr: sp.Expr        # expr = 0 (may contain integrals until reduced)
 
     def __repr__(self):
-        return f"BC(x={self.end}, {self.kind}, δ{self.variation}: {self.expr} = 0)"
+        return f"BC({self.field}: x={self.end}, {self.kind}, δ{self.variation}: {self.expr} = 0)"
 
 
 @dataclass
 class EquationsOfMotion:
-    field_equation: sp.Expr              # = 0, in the x-jet of w
-    coordinate_equations: dict           # q -> expr = 0 (may contain Integral over x)
-    boundary_conditions: list            # [BoundaryCondition]
+    field_equations: dict            # field name -> expr = 0, in the x-jet of the field
+    coordinate_equations: dict       # free q -> expr = 0 (integrals eliminated)
+    raw_coordinate_equations: dict   # every q -> E_q with the field integrals
+    boundary_conditions: list        # [BoundaryCondition] (integrals eliminated)
     system: System
 
-    def natural(self, end):
-        return [bc for bc in self.boundary_conditions if bc.end == end and bc.kind == "natural"]
+    @property
+    def field_equation(self):
+        return self.field_equations[self.system.beam.name]
+
+    def natural(self, end, field=None):
+        field = field or self.system.beam.name
+        return [bc for bc in self.boundary_conditions
+                if bc.end == end and bc.kind == "natural" and bc.field == field]
+
+
+def _coordinate_equation(system: System, i: int, q) -> sp.Expr:
+    E = sp.Integer(0)
+    for fld in system.fields:
+        jet = _Jet(fld.func, system.coords)
+        ell = fld.density_T - fld.density_V
+        integrand = jet.partial(ell, f"q{i}") - sp.diff(jet.partial(ell, f"qd{i}"), t)
+        integrand = sp.expand(integrand)
+        if integrand != 0:
+            E += sp.Integral(integrand, (x, 0, fld.length))
+        for which in ("root", "tip"):
+            point = fld.point_T[which]
+            part = jet.partial(point, f"q{i}") - sp.diff(jet.partial(point, f"qd{i}"), t)
+            E += sp.expand(at_end(part, fld.func, fld.end(which)))
+    jetq = _Jet(sp.Function("_none")(x, t), system.coords)
+    disc = system.discrete_T - system.discrete_V
+    E += jetq.partial(disc, f"q{i}") - sp.diff(jetq.partial(disc, f"qd{i}"), t)
+    return E + system.forces.get(q, 0)
 
 
 def hamilton(system: System) -> EquationsOfMotion:
     """Apply Hamilton's principle to an assembled :class:`System`."""
-    w, L = system.field, system.length
-    jet = _Jet(w, system.coords)
-    ell = system.density_T - system.density_V
-    D = sp.diff  # total derivatives: w, θ are functions of (x, t)
+    field_eqs, bcs = {}, []
+    raw = {q: _coordinate_equation(system, i, q) for i, q in enumerate(system.coords)}
+    for fld in system.fields:
+        f = fld.func
+        jet = _Jet(f, system.coords)
+        ell = fld.density_T - fld.density_V
+        D = sp.diff
+        dl_f, dl_ft, dl_fx = (jet.partial(ell, k) for k in ("f", "f_t", "f_x"))
+        dl_fxt, dl_fxx = jet.partial(ell, "f_xt"), jet.partial(ell, "f_xx")
+        field_eqs[fld.name] = sp.expand(dl_f - D(dl_ft, t) - D(dl_fx - D(dl_fxt, t), x)
+                                        + D(dl_fxx, x, 2))
+        P_f = dl_fx - D(dl_fxt, t) - D(dl_fxx, x)
+        P_fx = dl_fxx
+        name = fld.name
+        for which, sign in (("root", -1), ("tip", +1)):
+            end = fld.end(which)
+            point = fld.point_T[which]
+            pf = jet.partial(point, "f") - D(jet.partial(point, "f_t"), t)
+            pfx = jet.partial(point, "f_x") - D(jet.partial(point, "f_xt"), t)
+            if which == "root" and fld.clamped_root:
+                bcs.append(BoundaryCondition(name, end, "geometric", name,
+                                             boundary_function(0, name)(end, t)))
+                bcs.append(BoundaryCondition(name, end, "geometric", name + "_x",
+                                             boundary_function(1, name)(end, t)))
+                continue
+            if fld.order == 4:
+                bcs.append(BoundaryCondition(name, end, "natural", name + "_x",
+                                             sp.expand(at_end(sign * P_fx + pfx, f, end))))
+            expr = sp.expand(at_end(sign * P_f + pf, f, end))
+            for q, (g, gend) in system.identified.items():
+                if g is fld and gend == which:
+                    expr = expr + raw[q]
+            bcs.append(BoundaryCondition(name, end, "natural", name, expr))
+    eom = EquationsOfMotion(field_eqs, {}, raw, bcs, system)
+    # eliminate the field integrals (hub reactions) everywhere
+    for bc in eom.boundary_conditions:
+        bc.expr = _eliminate_integrals(bc.expr, eom)
+    eom.coordinate_equations = {q: _eliminate_integrals(raw[q], eom)
+                                for q in system.free_coords()}
+    return eom
 
-    dl_w, dl_wt, dl_wx = (jet.partial(ell, k) for k in ("w", "w_t", "w_x"))
-    dl_wxt, dl_wxx = jet.partial(ell, "w_xt"), jet.partial(ell, "w_xx")
-    field_eq = sp.expand(dl_w - D(dl_wt, t) - D(dl_wx - D(dl_wxt, t), x) + D(dl_wxx, x, 2))
-    P_w = dl_wx - D(dl_wxt, t) - D(dl_wxx, x)
-    P_wx = dl_wxx
 
-    point = system.point_T
-    pw = jet.partial(point, "w") - D(jet.partial(point, "w_t"), t)
-    pwx = jet.partial(point, "w_x") - D(jet.partial(point, "w_xt"), t)
+def _integrate_by_parts(expr: sp.Expr, fld: Field) -> sp.Expr:
+    """∫₀ᴸ expr dx for expr linear in x-derivatives of the field with polynomial coefficients.
 
-    bcs = []
-    # Root x = 0: the beam is clamped to the hub when the hub is present.
-    if system.clamped_at_root:
-        bcs.append(BoundaryCondition(0, "geometric", "w", boundary_function(0)(0, t)))
-        bcs.append(BoundaryCondition(0, "geometric", "w_x", boundary_function(1)(0, t)))
-    else:
-        bcs.append(BoundaryCondition(0, "natural", "w", at_end(-P_w, w, 0)))
-        bcs.append(BoundaryCondition(0, "natural", "w_x", at_end(-P_wx, w, 0)))
-    # Tip x = L: free, loaded by whatever point body sits there.
-    bcs.append(BoundaryCondition(L, "natural", "w_x", sp.expand(at_end(P_wx + pwx, w, L))))
-    bcs.append(BoundaryCondition(L, "natural", "w", sp.expand(at_end(P_w + pw, w, L))))
-
-    coord_eqs = {}
-    for i, q in enumerate(system.coords):
-        key_q, key_qd = f"q{i}", f"qd{i}"
-        integrand = jet.partial(ell, key_q) - D(jet.partial(ell, key_qd), t)
-        point_part = jet.partial(point, key_q) - D(jet.partial(point, key_qd), t)
-        disc = system.discrete_T - system.discrete_V
-        disc_part = jet.partial(disc, key_q) - D(jet.partial(disc, key_qd), t)
-        coord_eqs[q] = (sp.Integral(sp.expand(integrand), (x, 0, L))
-                        + sp.expand(at_end(point_part, w, L)) + disc_part
-                        + system.forces.get(q, 0))
-    return EquationsOfMotion(field_eq, coord_eqs, bcs, system)
-
-
-def _integrate_by_parts(expr: sp.Expr, field, L) -> sp.Expr:
-    """∫₀ᴸ expr dx for expr linear in x-derivatives of w with polynomial coefficients.
-
-    ∫ c(x) w⁽ᵏ⁾ dx = Σ_{j<k} (−1)ʲ [c⁽ʲ⁾ w⁽ᵏ⁻¹⁻ʲ⁾]₀ᴸ + (−1)ᵏ ∫ c⁽ᵏ⁾ w dx.
+    ∫ c(x) f⁽ᵏ⁾ dx = Σ_{j<k} (−1)ʲ [c⁽ʲ⁾ f⁽ᵏ⁻¹⁻ʲ⁾]₀ᴸ + (−1)ᵏ ∫ c⁽ᵏ⁾ f dx.
     """
+    field, L = fld.func, fld.length
     expr = sp.expand(expr)
     result = sp.Integer(0)
     rest = sp.Integer(0)
@@ -156,61 +193,69 @@ def _integrate_by_parts(expr: sp.Expr, field, L) -> sp.Expr:
         c = sp.simplify(term / d)
         if c.has(field) or not c.is_polynomial(x):
             raise ValueError(f"cannot integrate by parts: {term}")
+        base = sp.diff(field, t, kt) if kt else field
         for j in range(kx):
-            lower = sp.diff(w_t(field, kt), x, kx - 1 - j) if kx - 1 - j else w_t(field, kt)
+            lower = sp.diff(base, x, kx - 1 - j) if kx - 1 - j else base
             piece = (-1) ** j * sp.diff(c, x, j) * lower
             result += at_end(piece, field, L) - at_end(piece, field, 0)
         leftover = (-1) ** kx * sp.diff(c, x, kx)
         if leftover != 0:
-            rest += leftover * w_t(field, kt)
+            rest += leftover * base
     if rest != 0:
         result += sp.Integral(rest, (x, 0, L))
     return result
 
 
-def w_t(field, kt):
-    return sp.diff(field, t, kt) if kt else field
+def _eliminate_integrals(expr, eom: EquationsOfMotion):
+    """Replace each field integral by boundary terms, using that field's equation.
 
-
-def reduce_coordinate_equations(eom: EquationsOfMotion, use_natural=True) -> dict:
-    """Eliminate the beam integrals from the rigid-coordinate equations.
-
-    The field equation is solved for the beam's inertia (∂²w/∂t²) and substituted into the
-    integrand, which is then integrated by parts; with ``use_natural`` the natural boundary
-    conditions at the tip are used to remove the boundary moments and shears they fix. For the
-    hub–beam this turns  u − Jθ̈ − ∫ρA(R+x)ÿ dx = 0  into  Jθ̈ = u + EI w''(0) − R EI w'''(0).
+    The field equation is solved for the field's acceleration, substituted into the integrand,
+    and the result integrated by parts: for the hub–beam,  ∫ −ρA(R+x)ÿ dx  becomes
+    EI w''(0) − R EI w'''(0) − (R+L) EI w'''(L) + EI w''(L).
     """
     system = eom.system
-    w, L = system.field, system.length
-    wtt = sp.diff(w, t, 2)
-    sol = sp.solve(eom.field_equation, wtt, dict=True)
-    if len(sol) != 1:
-        raise ValueError("field equation is not linear in the beam acceleration")
-    wtt_expr = sol[0][wtt]
-    out = {}
-    for q, eq in eom.coordinate_equations.items():
-        new = sp.Integer(0)
-        for term in sp.Add.make_args(eq):
-            if isinstance(term, sp.Integral):
-                integrand = sp.expand(term.function.subs(wtt, wtt_expr))
-                new += _integrate_by_parts(integrand, w, L)
-            else:
-                new += term
-        if use_natural:
-            new = apply_natural_conditions(new, eom, L)
-        out[q] = sp.expand(new)
-    return out
+    out = sp.Integer(0)
+    for term in sp.Add.make_args(sp.expand(expr)):
+        if not isinstance(term, sp.Integral):
+            out += term
+            continue
+        L = term.limits[0][2]
+        fld = next(f for f in system.fields if f.length == L)
+        ftt = sp.diff(fld.func, t, 2)
+        sol = sp.solve(eom.field_equations[fld.name], ftt, dict=True)
+        if len(sol) != 1:
+            raise ValueError(f"field equation of {fld.name} is not linear in its acceleration")
+        integrand = sp.expand(term.function.subs(ftt, sol[0][ftt]))
+        out += _integrate_by_parts(integrand, fld)
+    return sp.expand(out)
 
 
-def apply_natural_conditions(expr, eom, end):
-    """Use each natural condition at ``end`` to eliminate its highest x-derivative of w."""
-    for bc in eom.natural(end):
+def apply_natural_conditions(expr, eom, end, field=None):
+    """Use each natural condition at ``end`` to eliminate its highest x-derivative there."""
+    for bc in eom.natural(end, field):
         funcs = [f for f in bc.expr.atoms(sp.Function)
-                 if f.func.__name__.startswith("w") and f.args == (end, t)]
+                 if boundary_order(f)[0] == bc.field and f.args == (end, t)]
         if not funcs:
             continue
-        top = max(funcs, key=lambda f: len(f.func.__name__))
+        top = max(funcs, key=lambda f: boundary_order(f)[1])
         sol = sp.solve(bc.expr, top, dict=True)
         if len(sol) == 1:
             expr = expr.subs(top, sol[0][top])
     return expr
+
+
+def reduce_coordinate_equations(eom: EquationsOfMotion, use_natural=True) -> dict:
+    """The rigid-coordinate equations with the field integrals eliminated.
+
+    With ``use_natural`` the tip's natural conditions remove the boundary moments and shears
+    they fix: for the hub–beam  u − Jθ̈ − ∫ρA(R+x)ÿ dx = 0  becomes
+    Jθ̈ = u + EI w''(0) − R EI w'''(0).
+    """
+    out = {}
+    for q in eom.system.coords:
+        expr = _eliminate_integrals(eom.raw_coordinate_equations[q], eom)
+        if use_natural:
+            for fld in eom.system.fields:
+                expr = apply_natural_conditions(expr, eom, fld.length, fld.name)
+        out[q] = sp.expand(expr)
+    return out

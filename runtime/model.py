@@ -100,8 +100,14 @@ class Model:
 
         def unstack(a, rows, cols):  # mapped outputs are N blocks side by side
             return np.asarray(a).reshape(rows, N, cols).transpose(1, 0, 2)
-        M, b, C, dM = (out[i].full() for i in range(4))
+        M, b, C, _, dM = (out[i].full() for i in range(5))
         return (unstack(M, n, n), unstack(b, n, 1), unstack(C, m, n), unstack(dM, n, n))
+
+    def phase_rate(self, lam, p):
+        """Largest dΛ/dλ over the fields' wavenumbers (1 for a beam, 2√β λ for a shaft)."""
+        lam = np.atleast_1d(np.asarray(lam, float))
+        rates = self._mapped("characteristic", lam.size)(lam.reshape(1, -1), p)[3].full()
+        return np.max(np.abs(rates), axis=0)
 
     def D(self, lam, p):
         """Scaled characteristic function and its derivative at λ (vectorized)."""
@@ -122,7 +128,8 @@ class Model:
         lam_max = lam_max or float(self.config.method_option("exact", "lambda_max", 200))
         if self.backend == "compiled":
             return self.eigenvalues_batch(np.asarray(p, float).reshape(1, -1), k, lam_max)[0]
-        roots = find_roots(lambda g: self.D(g, p), k, lam_max=lam_max)
+        roots = find_roots(lambda g: self.D(g, p), k, lam_max=lam_max,
+                           rate=lambda g: self.phase_rate(g, p))
         if len(roots) < k:
             raise ConfigError(f"only {len(roots)} roots below lambda_max = {lam_max:g}")
         return roots

@@ -37,14 +37,31 @@ def det_and_derivative(M: np.ndarray, dM: np.ndarray):
     return D, dD
 
 
+MAX_PHASE_STEP = np.pi / 8   # no field's wavenumber advances more than this per grid step
+
+
+def adaptive_grid(lo, hi, step, rate=None):
+    """Grid on [lo, hi] with spacing ≤ step and ≤ MAX_PHASE_STEP / rate(λ) (fine in λ and η)."""
+    coarse = np.arange(lo, hi + step / 2, step)
+    if rate is None:
+        return coarse
+    r = rate(coarse)
+    pieces = [coarse[:1]]
+    for a, b, ra, rb in zip(coarse[:-1], coarse[1:], r[:-1], r[1:]):
+        m = max(1, int(np.ceil((b - a) * max(ra, rb) / MAX_PHASE_STEP)))
+        pieces.append(np.linspace(a, b, m + 1)[1:])
+    return np.concatenate(pieces)
+
+
 def find_roots(D_dD, k: int, lam_min: float = 0.05, lam_max: float = 200.0, step: float = 0.05,
-               tol: float = 1e-13, grow: bool = True):
-    """First k roots of D in (lam_min, lam_max]; ``D_dD(array) -> (D, D')`` is vectorized."""
+               tol: float = 1e-13, grow: bool = True, rate=None):
+    """First k roots of D in (lam_min, lam_max]; ``D_dD(array) -> (D, D')`` is vectorized,
+    ``rate(array)`` the largest phase rate dΛ/dλ of the fields (refines the grid)."""
     roots = []
     lo = lam_min
     while len(roots) < k and lo < lam_max:
         hi = min(lam_max, lo + max(20.0, 4.0 * k))
-        grid = np.arange(lo, hi + step / 2, step)
+        grid = adaptive_grid(lo, hi, step, rate)
         D, dD = D_dD(grid)
         for a, b, Da, Db, dDa, dDb in zip(grid[:-1], grid[1:], D[:-1], D[1:], dD[:-1], dD[1:]):
             if Da == 0.0:

@@ -83,15 +83,20 @@ def generate(cfg, progress=None) -> dict:
     ops = sum(b["ops"] for b in blocks)
     units = cfg.units()
     kinds = [cfg.outputs[o]["kind"] for o in der.dims["outputs"]]
-    length_index = der.parameters.index(
-        next(c.params["length"] for c in cfg.active_components
-             if c.type == "euler_bernoulli_beam"))
+    def param_index(ctype, role):
+        names = [c.params[role] for c in cfg.active_components if c.type == ctype]
+        return der.parameters.index(names[0]) if names else -1
+    length_index = param_index("euler_bernoulli_beam", "length")
+    shaft_length_index = param_index("torsion_shaft", "length")
+    layout = der.dims["layout"]
+    rotor_index = layout["coords"].index("psi") if "psi" in layout["coords"] else -1
     module_text = render(
         "casadi_module.py.j2",
         header=provenance("casadi_module.py.j2", cfg, digest, ops, "#"),
         config=cfg.name, input_hash=digest, parameters=der.parameters,
         outputs=der.dims["outputs"], unknowns=der.dims["unknowns"], dims=der.dims,
-        functions=blocks, prefix=prefix, output_kinds=kinds, length_index=length_index)
+        functions=blocks, prefix=prefix, output_kinds=kinds, length_index=length_index,
+        shaft_length_index=shaft_length_index, rotor_index=rotor_index)
     files = {f"{prefix}_casadi_module.py": module_text}
 
     say("building CasADi Functions and generating C")
