@@ -1,0 +1,112 @@
+"""C export of a discrete controller (and optionally its plant, for hardware-in-the-loop).
+
+``export(design, out_dir)`` writes a self-contained folder::
+
+    <prefix>_controller.h/.c   step function, state in a caller-owned struct, no allocation
+    <prefix>_plant.h/.c        ZOH plant model (optional)
+    check.c                    harness: replays a closed-loop trajectory computed here
+    Makefile, CMakeLists.txt, README.md
+
+Numbers are printed with Python's shortest round-trip repr (exact in double; C's strtod reads
+them back bit for bit), so the output is deterministic and the harness can demand 1e-10.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..derive.config import ConfigError, check_identifier
+from ..templates import render
+from . import control as C
+
+TOL = 1e-10
+UNITS = {"hub_angle": "rad", "tip_position": "in"}
+
+
+def _num(v) -> str:
+    v = float(v)
+    if not math.isfinite(v):
+        raise ConfigError(f"cannot export a non-finite number ({v})")
+    if v == 0.0:
+        return "0.0"        # also -0.0: no sign-of-zero noise in the sources
+    s = repr(v)
+    return s if any(c in s for c in ".en") else s + ".0"
+
+
+def _rows(M):
+    return [[_num(v) for v in row] for row in np.atleast_2d(M)]
+
+
+def default_prefix(config_name, ctrl_name):
+    p = f"{config_name}_{ctrl_name}"[:32]
+    return p
+
+
+def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step"):
+    """The trajectory the harness replays: sampled closed loop, exact-order controller step."""
+    _t, r = C.slew(amplitude, min(0.5, steps * real.ts), steps * real.ts, real.ts, profile)
+    return C.simulate_discrete(plant, real, r[:steps], exact_order=True)
+
+
+def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplitude=0.5,
+           profile="step", real=None, progress=None) -> dict:
+    """Write the folder; returns {"dir", "files", "prefix", "trajectory"}."""
+    P = design.plant
+    cfg = P.model.config
+    real = real or design.realize()
+    prefix = check_identifier(prefix or default_prefix(cfg.name, real.name), "C prefix")
+    if real.nx < 1:
+        raise ConfigError("controller without states cannot be exported (C99 forbids empty arrays)")
+    if steps < 2:
+        raise ConfigError("--steps must be >= 2")
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out_dir} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    if progress:
+        progress(f"reference trajectory: {steps} samples")
+    traj = reference_trajectory(P, real, steps, amplitude, profile)
+    outs = [{"name": o, "kind": cfg.outputs[o]["kind"],
+             "unit": UNITS.get(cfg.outputs[o]["kind"], "?")} for o in real.inputs[1:]]
+    saturated = math.isfinite(real.u_max)
+    coords = ", ".join(["theta"] + [f"q{i}" for i in range(1, P.nx // 2)])
+    ctx = dict(
+        prefix=prefix, guard=prefix.upper(), name=real.name, kind=real.kind, config=cfg.name,
+        model=f"{P.model.method}, n = {P.model.n}", description=design.ctrl.description,
+        units_doc="inch, lbf, second (torque lbf*in, angles rad, tip position in)",
+        torque_unit="lbf*in", outputs=outs, nx=real.nx, ny=len(outs), ts=_num(real.ts),
+        saturated=saturated, u_max=_num(real.u_max) if saturated else "",
+        anti_windup=real.anti_windup if real.kind == "pid" else
+        ("observer fed the saturated torque" if real.kind == "lqg" else "none"),
+        state_doc=", ".join(real.state_names),
+        Ac=_rows(real.Ac), Bc=_rows(real.Bc), Cc=[_num(v) for v in real.Cc],
+        Dc=[_num(v) for v in real.Dc], has_aw=bool(np.any(real.Baw != 0)),
+        Baw=[_num(v) for v in real.Baw], has_clamp=bool(real.int_mask.any()),
+        clamp=[str(int(b)) for b in real.int_mask], plant=bool(plant),
+        gains=[(k, _num(v)) for k, v in real.gains.items()],
+        steps=steps, tol=f"{TOL:.0e}", amplitude=_num(amplitude), profile=profile,
+    )
+    files = {f"{prefix}_controller.h": render("controller/controller.h.j2", **ctx),
+             f"{prefix}_controller.c": render("controller/controller.c.j2", **ctx)}
+    sources = [f"{prefix}_controller.c"]
+    if plant:
+        Ad, Bd = P.discrete(real.ts)
+        pctx = dict(ctx, nxp=P.nx, Ad=_rows(Ad), Bd=[_num(v) for v in Bd[:, 0]],
+                    Cp=_rows(P.output_rows(real.inputs[1:])), zeta=_num(P.zeta),
+                    params=[(k, _num(v)) for k, v in zip(P.model.module.PARAMETERS, P.p)],
+                    coords=coords)
+        files[f"{prefix}_plant.h"] = render("controller/plant.h.j2", **pctx)
+        files[f"{prefix}_plant.c"] = render("controller/plant.c.j2", **pctx)
+        sources.append(f"{prefix}_plant.c")
+    W = _rows(traj.w)
+    U = [[_num(v) for v in traj.u[i:i + 4]] for i in range(0, len(traj.u), 4)]
+    ctx.update(sources=sources, W=W, U=U)
+    files["check.c"] = render("controller/check.c.j2", **ctx)
+    files["Makefile"] = render("controller/Makefile.j2", **ctx)
+    files["CMakeLists.txt"] = render("controller/CMakeLists.txt.j2", **ctx)
+    files["README.md"] = render("controller/README.md.j2", **ctx)
+    for name, text in files.items():
+        (out / name).write_text(text)
+    return {"dir": str(out), "files": sorted(files), "prefix": prefix, "trajectory": traj}

@@ -1,0 +1,286 @@
+"""Controllers: presets, TOML, discretization, closed loop, saturation, LQG, tuning, CLI."""
+import json
+import math
+
+import casadi as ca
+import control
+import numpy as np
+import pytest
+import scipy.signal
+
+import flexsym
+from flexsym.derive.config import ConfigError
+from flexsym.runtime import control as C
+from flexsym.runtime import tune as T
+from flexsym.runtime.cli import main
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return C.make_plant(flexsym.load("hub_beam", "assumed_modes", 4), zeta=0.01)
+
+
+def test_plant_data(plant):
+    assert plant.nx == 10 and plant.hub == "theta" and plant.tip == "tip"
+    np.testing.assert_allclose(plant.y_ref, [1.0, 5.625 + 36.0], rtol=1e-12)
+    assert abs(plant.omega1 / (2 * np.pi) - 8.94) < 0.05         # first flexible mode ≈ 8.9 Hz
+    # rigid inertia: hub + beam about the axis (J + ρA ∫(R + x)² dx)
+    rhoA = 0.000725 * np.pi * 0.25 ** 2 / 4
+    J = 0.416 + rhoA * ((5.625 + 36) ** 3 - 5.625 ** 3) / 3
+    assert abs(plant.inertia / J - 1) < 1e-3
+
+
+@pytest.mark.parametrize("name", sorted(C.PRESETS))
+@pytest.mark.parametrize("domain", ["discrete", "continuous"])
+def test_presets_stable(plant, name, domain):
+    d = C.design(name, plant, {"time_domain": domain})
+    real = d.realize()
+    cl = C.closed_loop(plant, real)
+    assert cl.stable, np.max(np.abs(cl.poles))
+    assert cl.A.shape == (plant.nx + real.nx,) * 2
+    # rest-to-rest: converges to the commanded hub angle and the rigid tip position
+    _t, r = C.slew(0.5, 0.5, 4.0, real.ts)
+    tr = C.simulate_discrete(plant, real, r)
+    assert abs(tr.output("theta")[-1] - 0.5) < 5e-3
+    assert abs(tr.output("tip")[-1] - 0.5 * plant.y_ref[1]) < 0.2
+    assert min(C.flexible_damping(plant, cl, 1)) > 0.01          # at least the open loop's
+
+
+def test_pid_integral_rejects_disturbance(plant):
+    """With a constant torque disturbance only the integrator removes the hub-angle offset."""
+    for name, expect_zero in (("pd", False), ("pid", True)):
+        real = C.design(name, plant).realize()
+        Ad, Bd = plant.discrete(real.ts)
+        x, xc = np.zeros(plant.nx), real.init()
+        for _ in range(20000):
+            u, _v, xc = real.step_fast(xc, np.r_[0.0, plant.C[0] @ x])
+            x = Ad @ x + Bd[:, 0] * (u + 1.0)
+        assert (abs(plant.C[0] @ x) < 1e-4) == expect_zero
+
+
+def test_saturation_and_antiwindup(plant):
+    ctrl = C.load_controller("pid", {"u_max": 3.0})
+    _t, r = C.slew(0.5, 0.5, 3.0, ctrl.sample_time, "step")
+    runs = {}
+    for aw in ("none", "clamping", "back_calculation"):
+        real = C.Design(C.load_controller({"kind": "pid", "u_max": 3.0, "anti_windup": aw,
+                                           "options": {"tt": 0.05}}), plant).realize()
+        tr = C.simulate(plant, real, r)            # cvodes plant, held torque
+        assert np.max(np.abs(tr.u)) <= 3.0 + 1e-12
+        assert np.mean(tr.u != tr.v) > 0.05          # the limit is active
+        runs[aw] = tr
+    overshoot = {k: tr.output("theta").max() - 0.5 for k, tr in runs.items()}
+    assert overshoot["clamping"] < 0.5 * overshoot["none"]
+    assert overshoot["back_calculation"] < 0.5 * overshoot["none"]
+    # the integrator state winds up without anti-windup
+    assert abs(runs["none"].v).max() > abs(runs["clamping"].v).max()
+    del ctrl
+
+
+def test_cvodes_matches_zoh(plant):
+    real = C.design("lqg", plant).realize()
+    _t, r = C.slew(0.5, 0.3, 0.6, real.ts)
+    a = C.simulate(plant, real, r, saturate=False)
+    b = C.simulate_discrete(plant, real, r, saturate=False)
+    np.testing.assert_allclose(a.y, b.y, atol=1e-6 * np.abs(b.y).max())
+    c = C.simulate_discrete(plant, real, r, saturate=False, exact_order=True)
+    np.testing.assert_allclose(c.u, b.u, rtol=1e-9, atol=1e-9)
+
+
+def test_lqg_matches_python_control(plant):
+    d = C.design("lqg", plant)
+    real = d.realize()
+    ts = real.ts
+    sysd = control.c2d(control.ss(plant.A, plant.B, plant.C, 0), ts, "zoh")
+    Ad, Bd = np.asarray(sysd.A), np.asarray(sysd.B)
+    Q, R, RN = C._weights_lqg({**d.options, **d.gains}, plant, ["theta", "tip"], plant.A)
+    K, _, _ = control.dlqr(Ad, Bd, Q, R)
+    L, _, _ = control.dlqe(Ad, np.eye(10), plant.C, C._process_noise(Bd, d.options), RN)
+    np.testing.assert_allclose(-real.Cc, np.asarray(K).ravel(), rtol=1e-8, atol=1e-8 * abs(K).max())
+    np.testing.assert_allclose(real.Ac, Ad - L @ plant.C - Bd @ K, atol=1e-8)
+    np.testing.assert_allclose(real.Bc[:, 1:], L, atol=1e-10)
+    np.testing.assert_allclose(real.Baw, Bd[:, 0], atol=1e-14)
+    # separation principle: closed-loop poles = eig(A - BK) ∪ eig(A - LC)
+    expect = np.r_[np.linalg.eigvals(Ad - Bd @ K), np.linalg.eigvals(Ad - L @ plant.C)]
+    got = C.closed_loop(plant, real).poles
+    for z in expect:
+        assert np.min(np.abs(got - z)) < 1e-6
+
+
+def test_kleinman_tracks_riccati(plant):
+    """The differentiable LQR (Newton–Kleinman from the nominal K) equals dlqr at new weights."""
+    d = C.design("lqg", plant)
+    w = {**d.gains, "q_theta": 30 * d.gains["q_theta"], "r": 0.1 * d.gains["r"]}
+    real = d.realize(w)
+    Q, R, _ = C._weights_lqg({**d.options, **w}, plant, d.outputs, plant.A)
+    K, _, _ = control.dlqr(*plant.discrete(real.ts), Q, R)
+    np.testing.assert_allclose(-real.Cc, np.asarray(K).ravel(), rtol=1e-7,
+                               atol=1e-9 * abs(K).max())
+
+
+def test_tustin_matches_scipy(plant):
+    d = C.Design(C.load_controller({"kind": "pid", "time_domain": "continuous",
+                                    "anti_windup": "back_calculation",
+                                    "gains": {"kp": 30.0, "ki": 5.0, "kd": 10.0},
+                                    "options": {"tf": 0.002, "tt": 0.5}}), plant)
+    real = d.realize()
+    tf, tt = 0.002, 0.5
+    # continuous: states (derivative filter, integrator), inputs (r, θ, u - v)
+    A = np.array([[-1 / tf, 0], [0, 0]])
+    B = np.array([[0, 1 / tf, 0], [5.0, -5.0, 1 / tt]])
+    Cm = np.array([[10.0 / tf, 1.0]])
+    D = np.array([[30.0, -30.0 - 10.0 / tf, 0]])
+    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, Cm, D), real.ts, method="bilinear")
+    np.testing.assert_allclose(real.Ac, Ad, rtol=1e-12)
+    np.testing.assert_allclose(real.Bc, Bd[:, :2], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(real.Baw, Bd[:, 2], rtol=1e-12)
+    np.testing.assert_allclose(real.Cc, Cd.ravel(), rtol=1e-12)
+    np.testing.assert_allclose(real.Dc, Dd.ravel()[:2], rtol=1e-12)
+
+
+def test_discrete_pd_difference_equation(plant):
+    """D_k = a D_{k-1} - b (y_k - y_{k-1}), u = kp (r - y) + D."""
+    real = C.Design(C.load_controller({"kind": "pd", "gains": {"kp": 3.0, "kd": 2.0},
+                                       "options": {"tf": 0.004}}), plant).realize()
+    a, b = 0.004 / 0.005, 2.0 / 0.005
+    rng = np.random.default_rng(0)
+    xc, D, yp = real.init(), 0.0, 0.0
+    for _ in range(50):
+        r, y = rng.normal(size=2)
+        u, _, xc = real.step(xc, [r, y])
+        D = a * D - b * (y - yp)
+        yp = y
+        assert abs(u - (3.0 * (r - y) + D)) < 1e-9 * (1 + abs(u))
+
+
+def test_margins_match_python_control(plant):
+    real = C.design("pd", plant).realize()
+    m = C.margins(plant, real)
+    Ad, Bd = plant.discrete(real.ts)
+    P = control.ss(Ad, Bd, plant.C[:1], 0, real.ts)
+    K = control.ss(real.Ac, real.Bc[:, 1:], real.Cc[None, :], real.Dc[None, 1:], real.ts)
+    w = m["w_gain_crossover"]
+    Lw = -(control.series(P, K))(np.exp(1j * w * real.ts))
+    assert abs(abs(Lw) - 1) < 1e-3
+    assert abs(180 + np.degrees(np.angle(Lw)) - m["phase_margin_deg"]) < 0.5
+    assert 30 < m["phase_margin_deg"] < 90
+
+
+def test_gelfand_bound(plant):
+    real = C.design("pd_tip", plant).realize()
+    A = C.closed_loop(plant, real).A
+    rho = np.max(np.abs(np.linalg.eigvals(A)))
+    bound = math.exp(float(T.log_spectral_bound(ca.DM(A))))
+    assert rho <= bound < rho + 1e-2 * (1 - rho)
+
+
+def test_damping_callback_gradient(plant):
+    d = C.design("pd_slew", plant)
+    prob = T.TuneProblem(d, [plant], {"ise_tip": 1.0}, T.Slew(0.5, 0.1, 0.1),
+                         min_damping=0.05, damping_modes=2)
+    z = prob.z0 + np.array([0.1, -0.2])
+    g = ca.Function("g", [prob.z], [prob.g_expr[-2:]])
+    Jg = ca.Function("Jg", [prob.z], [ca.jacobian(prob.g_expr[-2:], prob.z)])
+    h = 1e-4     # eigenvalue rounding / h dominates below
+    fd = np.column_stack([(np.asarray(g(z + h * e)) - np.asarray(g(z - h * e))).ravel() / (2 * h)
+                          for e in np.eye(2)])
+    np.testing.assert_allclose(np.asarray(Jg(z)), fd, rtol=1e-5, atol=1e-8)
+    got = np.asarray(g(z)).ravel()
+    cl = C.closed_loop(plant, d.realize(prob.gains_of(z)))
+    np.testing.assert_allclose(got, C.flexible_damping(plant, cl, 2), rtol=1e-10)
+
+
+def test_objective_gradient_exact(plant):
+    d = C.design("lqg_slew", plant, {"sample_time": 0.002})
+    prob = T.TuneProblem(d, [plant], T.parse_objective("ise_tip+1e-3*effort+settling"),
+                         T.Slew(0.5, 0.2, 0.4))
+    grad = ca.Function("grad", [prob.z], [ca.gradient(prob.J(prob.z), prob.z)])
+    z = prob.z0 + 0.05
+    h = 1e-3     # the Kronecker-form Lyapunov solves round at ~1e-11: central FD noise ∝ 1/h
+    fd = [(prob.objective(z + h * e) - prob.objective(z - h * e)) / (2 * h) for e in np.eye(len(z))]
+    np.testing.assert_allclose(np.asarray(grad(z)).ravel(), fd, rtol=1e-5)
+
+
+def test_tuning_decreases_objective(plant):
+    d = C.design("pd_tip_slew", plant, {"sample_time": 0.002})
+    res = T.tune(d, [plant], "ise_tip", T.Slew(0.5, 0.3, 0.8), min_damping=0.05, max_iter=60)
+    assert res.success, res.status
+    assert res.objective_final < 0.85 * res.objective_initial
+    ch = res.checks[0]
+    assert ch["stable"] and ch["u_peak"] <= 20.0 * (1 + 1e-6)
+    assert ch["flexible_damping"][0] >= 0.05 - 1e-6
+    # the reported objective is the recursion evaluated at the tuned gains
+    tr = C.simulate_discrete(plant, res.realization, res.problem.r, saturate=False)
+    e = tr.output("tip")[:-1] - plant.y_ref[1] * res.problem.r[:-1]
+    assert abs(0.002 * np.sum(e ** 2) - res.objective_final) < 1e-9 * res.objective_final
+
+
+def test_robust_tuning_two_plants(plant):
+    m = flexsym.load("hub_beam", "assumed_modes", 4)
+    heavy = C.make_plant(m, {"J": 0.416 * 1.5}, zeta=0.01)
+    d = C.design("pd_slew", plant, {"sample_time": 0.002})
+    res = T.tune(d, [plant, heavy], "ise_tip", T.Slew(0.5, 0.3, 0.8), max_iter=40)
+    assert res.success and all(c["stable"] for c in res.checks)
+    assert all(c["u_peak"] <= 20.0 * (1 + 1e-6) for c in res.checks)
+    assert res.objective_final < res.objective_initial
+
+
+@pytest.mark.parametrize("data, msg", [
+    ({"kind": "pdq"}, "kind must be one of"),
+    ({"kind": "pd", "gainz": {}}, "unknown key 'gainz'"),
+    ({"kind": "pd", "gains": {"ki": 1.0}}, "unknown gain 'ki'"),
+    ({"kind": "pd", "sample_time": -1}, "sample_time must be > 0"),
+    ({"kind": "pd", "anti_windup": "clamping"}, "anti_windup applies to pid"),
+    ({"kind": "pid", "gains": {"kp": "1"}}, "must be a number"),
+    ({"kind": "pd", "name": "my ctrl"}, "bad identifier"),
+    ({"kind": "pid", "tune": ["kt"]}, "cannot tune 'kt'"),
+])
+def test_controller_validation(data, msg):
+    with pytest.raises(ConfigError, match=msg):
+        C.load_controller(data)
+
+
+def test_controller_files_load(plant):
+    for name in ("pd_slew", "pid_continuous", "pd_tip_slew", "lqg_slew"):
+        real = C.design(name, plant).realize()
+        assert C.closed_loop(plant, real).stable and real.u_max == 20.0
+
+
+def test_pd_needs_hub_only(plant):
+    with pytest.raises(ConfigError, match="hub angle only"):
+        C.design({"kind": "pd", "outputs": ["tip"]}, plant)
+
+
+def test_cli_errors(capsys, tmp_path):
+    bad = tmp_path / "c.toml"
+    bad.write_text('kind = "pd"\nfoo = 1\n')
+    for argv in (["tune", "hub_beam", "--controller", "nope"],
+                 ["closed-loop", "hub_beam", "--controller", str(bad)],
+                 ["tune", "hub_beam", "--controller", "pd", "--objective", "ise_tip+wobble"],
+                 ["export-c", "hub_beam", "--controller", "pd", "--out", str(tmp_path),
+                  "--prefix", "bad-prefix"],
+                 ["tune", "hub_beam", "--controller", "pd", "--robust", "Q=1"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("flexsym: error:") and "\n" not in err
+
+
+def test_cli_tune_json(capsys, tmp_path):
+    rc = main(["tune", "hub_beam", "--method", "assumed_modes", "--modes", "2",
+               "--controller", "pd_slew", "--sample-time", "0.002", "--horizon", "0.6",
+               "--save", str(tmp_path / "t.toml"), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    assert {"gains", "objective_initial", "objective_final", "iterations",
+            "closed_loop_poles"} <= set(out)
+    assert out["objective_final"] < out["objective_initial"]
+    assert len(out["closed_loop_poles"]) == 6 + 2
+    tuned = C.load_controller(str(tmp_path / "t.toml"))
+    assert tuned.gains == pytest.approx(out["gains"], rel=1e-15)
+
+
+def test_cli_closed_loop_json(capsys):
+    assert main(["closed-loop", "hub_beam", "--controller", "pid", "--u-max", "5",
+                 "--horizon", "0.3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["stable"] and out["u_peak"] <= 5.0 and out["saturated_fraction"] > 0
