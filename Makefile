@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 REPORT  ?= report/hub_beam
 
-.PHONY: demo test test-slow generate check bench clean venv
+.PHONY: demo test test-slow generate check bench clean venv arm-toolchain
 
 venv: $(STAMP)
 
@@ -25,6 +25,10 @@ demo: $(STAMP)
 	$(BIN)/flexsym generate hub_beam
 	$(BIN)/flexsym report hub_beam --out $(REPORT)
 	@echo "report written to $(REPORT)/report.md"
+
+# Cortex-M4F cross compiler used by tests/test_export_c.py (Debian/Ubuntu, needs root)
+arm-toolchain:
+	command -v arm-none-eabi-gcc >/dev/null || (apt-get update && apt-get install -y gcc-arm-none-eabi)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow" -q

@@ -469,7 +469,9 @@ class Design:
                                       f"{', '.join(GAINS['lqg'])}), not both")
         self.gain_names = list(g0)
         self.gains = {**g0, **ctrl.gains}
-        self.tunable = list(ctrl.tune) or list(self.gain_names)
+        # LQR weights are defined up to a common factor (cQ, cr give the same K): r stays fixed
+        self.tunable = list(ctrl.tune) or [k for k in self.gain_names
+                                          if not (ctrl.kind == "lqg" and k == "r")]
         sym = ca.MX if (ctrl.kind == "lqg" and not self.direct_k) else ca.SX
         g = sym.sym("g", len(self.gain_names))
         mats = self._matrices({k: g[i] for i, k in enumerate(self.gain_names)})

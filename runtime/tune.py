@@ -223,10 +223,13 @@ class TuneProblem:
         bound = np.maximum(self.lbz - z, 0) + np.maximum(z - self.ubz, 0)
         return self.objective(z) + weight * (float(np.sum(viol ** 2)) + float(np.sum(bound ** 2)))
 
-    def solve(self, max_iter=100, tol=1e-8, hessian=None, print_level=0):
+    def solve(self, max_iter=100, tol=None, hessian=None, print_level=0):
         hessian = hessian or ("limited-memory" if self.min_damping is not None else "exact")
+        # quasi-Newton converges linearly: a relative 1e-6 KKT tolerance (objective to ~1e-9)
+        tol = tol or (1e-8 if hessian == "exact" else 1e-6)
         nlp = {"x": self.z, "f": self.J(self.z), "g": self.g_expr}
         opts = {"ipopt.max_iter": max_iter, "ipopt.tol": tol, "ipopt.print_level": print_level,
+                "ipopt.acceptable_tol": 1e2 * tol, "ipopt.acceptable_iter": 10,
                 "print_time": False, "ipopt.hessian_approximation": hessian,
                 "ipopt.sb": "yes"}
         if self._progress:

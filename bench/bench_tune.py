@@ -1,0 +1,104 @@
+"""IPOPT (exact CasADi derivatives) vs Nelder–Mead (scipy, derivative-free) on the same tuning
+problem: 0.5 rad step slew of hub_beam (assumed modes, n = 4, ζ = 0.01), 1 kHz, 1.5 s horizon,
+objective ∫ tip error², |u| ≤ 20 lbf·in, first flexible mode ζ ≥ 0.05, ρ(A_cl) < 1.
+
+Nelder–Mead minimizes the objective plus a quadratic penalty on the same constraints, from the
+same start in the same scaled coordinates. Reported: objective/gradient evaluations and wall
+time until the objective is within 0.1 % of IPOPT's optimum (with constraints met to 1e-6), and
+their ratios — all in the same run.
+
+    python bench/bench_tune.py [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+import scipy.optimize
+
+import flexsym
+from flexsym.runtime import control as C
+from flexsym.runtime import tune as T
+
+
+def nelder_mead(prob, target, max_fev):
+    lb, ub = np.asarray(prob.lbg), np.asarray(prob.ubg)
+    state = {"n": 0, "best": np.inf, "hit": None, "t0": time.perf_counter()}
+
+    def f(z):
+        state["n"] += 1
+        J = prob.objective(z)                     # one objective + one constraint evaluation
+        g = np.asarray(prob.G(z)).ravel()
+        viol = np.maximum(g - ub, 0) + np.maximum(lb - g, 0)
+        viol = np.where(np.isfinite(viol), viol, 1e6)
+        zb = np.maximum(prob.lbz - z, 0) + np.maximum(z - prob.ubz, 0)
+        val = J + 1e4 * (float(np.sum(viol ** 2)) + float(np.sum(zb ** 2)))   # = prob.penalized
+        feasible = np.all(viol <= 1e-6) and not np.any(zb > 0)
+        if feasible and J < state["best"]:
+            state["best"] = J
+            if state["hit"] is None and J <= target:
+                state["hit"] = (state["n"], time.perf_counter() - state["t0"])
+        return val
+
+    scipy.optimize.minimize(f, prob.z0, method="Nelder-Mead",
+                            options={"maxfev": max_fev, "xatol": 1e-10, "fatol": 1e-12,
+                                     "adaptive": True})
+    wall = time.perf_counter() - state["t0"]
+    return state, wall
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="fewer cases and NM evaluations")
+    a = ap.parse_args(argv)
+    plant = C.make_plant(flexsym.load("hub_beam", "assumed_modes", 4), zeta=0.01)
+    cases = ["pd_slew", "pd_tip_slew", "lqg_slew"] if not a.quick else ["pd_tip_slew"]
+    slew = T.Slew(0.5, 0.5, 1.5, "step")
+    rows = []
+    for name in cases:
+        d = C.design(name, plant)
+        prob = T.TuneProblem(d, [plant], {"ise_tip": 1.0}, slew, min_damping=0.05)
+        J0 = prob.objective(prob.z0)
+        # cost of one objective and one gradient evaluation (for "equivalent evaluations")
+        import casadi as ca
+        grad = ca.Function("grad", [prob.z], [ca.gradient(prob.J(prob.z), prob.z)])
+        t = time.perf_counter()
+        for _ in range(20):
+            prob.objective(prob.z0)
+        t_f = (time.perf_counter() - t) / 20
+        t = time.perf_counter()
+        for _ in range(20):
+            grad(prob.z0)
+        t_g = (time.perf_counter() - t) / 20
+        z, Jf, st, wall = prob.solve(max_iter=200)
+        target = Jf * (1 + 1e-3)
+        print(f"[bench] {name}: IPOPT {st['return_status']} J {J0:.6g} -> {Jf:.6g} in "
+              f"{st['iter_count']} iterations, {wall:.3f} s", file=sys.stderr)
+        nm, nm_wall = nelder_mead(prob, target, 800 if a.quick else 4000)
+        hit = nm["hit"]
+        print(f"[bench] {name}: Nelder–Mead best {nm['best']:.6g} after {nm['n']} evaluations, "
+              f"{nm_wall:.3f} s; reached target: {hit}", file=sys.stderr)
+        rows.append((name, len(prob.names), J0, Jf, st, wall, t_f, t_g, nm, nm_wall))
+    print("\n| controller | gains | J initial | J IPOPT | IPOPT iters | IPOPT f / grad evals | "
+          "IPOPT wall [s] | NM evals to J_IPOPT+0.1% | NM wall [s] | NM best J | eval ratio | "
+          "time ratio |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, ng, J0, Jf, st, wall, t_f, t_g, nm, nm_wall in rows:
+        nf, ngr = st["n_call_nlp_f"], st["n_call_nlp_grad_f"]
+        hit = nm["hit"]
+        ev = f"{hit[0]}" if hit else f">{nm['n']} (not reached)"
+        tm = f"{hit[1]:.3f}" if hit else f">{nm_wall:.3f}"
+        er = f"{hit[0] / (nf + ngr):.1f}x" if hit else f">{nm['n'] / (nf + ngr):.1f}x"
+        tr = f"{hit[1] / wall:.1f}x" if hit else f">{nm_wall / wall:.1f}x"
+        print(f"| {name} | {ng} | {J0:.5g} | {Jf:.5g} | {st['iter_count']} | {nf} / {ngr} | "
+              f"{wall:.3f} | {ev} | {tm} | {nm['best']:.5g} | {er} | {tr} |")
+    print("\none objective evaluation (1500-sample closed loop): "
+          + ", ".join(f"{r[0]} {1e3 * r[6]:.2f} ms (gradient {1e3 * r[7]:.2f} ms)" for r in rows))
+    print("eval ratio = NM evaluations / (IPOPT objective + gradient evaluations); "
+          "time ratio = NM wall / IPOPT wall (same run)")
+
+
+if __name__ == "__main__":
+    main()
