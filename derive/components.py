@@ -79,11 +79,20 @@ class System:
     identified: dict = dc_field(default_factory=dict)      # coordinate -> (Field, "root"|"tip")
     symbols: dict = dc_field(default_factory=dict)         # parameter name -> Symbol
     hub_frame: tuple = None                                # (θ, R) of the hub
+    rigid_arm: tuple = None                                # (L, R) of a rigid beam
+    aliases: dict = dc_field(default_factory=dict)         # coordinate -> the one it moves with
 
     # -- the beam carried by the hub (most methods are about it) ------------------------------
     @property
     def beam(self) -> Field:
-        return next(f for f in self.fields if f.order == 4)
+        for f in self.fields:
+            if f.order == 4:
+                return f
+        raise ValueError("this configuration has no flexible beam")
+
+    @property
+    def has_beam(self) -> bool:
+        return any(f.order == 4 for f in self.fields)
 
     @property
     def field(self):
@@ -155,7 +164,9 @@ def _rotation(name):
 
 
 class Hub(Component):
-    roles = {"radius": ParameterSpec("length", doc="hub (disk) radius R"),
+    # r = 0 is a physical case (beam clamped on the axis); the assumption hub_radius = false
+    # removes the parameter altogether
+    roles = {"radius": ParameterSpec("length", "nonnegative", doc="hub (disk) radius R"),
              "inertia": ParameterSpec("inertia", doc="hub inertia J about its axis")}
 
     @classmethod
@@ -173,7 +184,9 @@ class Hub(Component):
 
 
 class Rotor(Component):
-    roles = {"inertia": ParameterSpec("inertia", doc="rotor (motor armature) inertia J_R")}
+    # J_R = 0 is a free shaft end (Table 1's disk on a free–free shaft)
+    roles = {"inertia": ParameterSpec("inertia", "nonnegative",
+                                      doc="rotor (motor armature) inertia J_R")}
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
@@ -207,9 +220,15 @@ class EulerBernoulliBeam(Component):
             area, second_moment = sym["area"], sym["second_moment"]
         rhoA = sym["density"] * area
         EI = sym["modulus"] * second_moment
-        w = sp.Function("w", real=True)(x, t)
         if system.hub_frame is None:
             raise ValueError("a beam needs a hub to be clamped to")
+        if assumptions.get("rigid_beam"):
+            theta, offset = system.hub_frame
+            system.discrete_T += sp.integrate(rhoA * ((offset + x) * sp.diff(theta, t)) ** 2 / 2,
+                                              (x, 0, sym["length"]))
+            system.rigid_arm = (sym["length"], offset)
+            return
+        w = sp.Function("w", real=True)(x, t)
         beam = Field("w", w, sym["length"], 4, decl.name, clamped_root=True,
                      frame=system.hub_frame, inertia=rhoA, stiffness=EI)
         beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
@@ -226,16 +245,27 @@ class TorsionShaft(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
-        phi = sp.Function("phi", real=True)(x, t)
         GI = sym["shear_modulus"] * sym["polar_moment"]
         rhoI = sym["density"] * sym["polar_moment"]
+        root = system.coordinate_of[decl.options["root"]]
+        tip = system.coordinate_of[decl.options["tip"]]
+        if assumptions.get("rigid_shaft"):
+            # rotor, shaft and hub turn together: the root body moves with the tip body
+            system.discrete_T += rhoI * sym["length"] * sp.diff(tip, t) ** 2 / 2
+            system.aliases[root] = tip
+            return
+        if assumptions.get("lumped_shaft"):
+            # spring k = G I_s/L_s, the shaft inertia J_s = ρ_s I_s L_s at the root end
+            system.discrete_T += rhoI * sym["length"] * sp.diff(root, t) ** 2 / 2
+            system.discrete_V += GI / sym["length"] * (tip - root) ** 2 / 2
+            return
+        phi = sp.Function("phi", real=True)(x, t)
         shaft = Field("phi", phi, sym["length"], 2, decl.name, inertia=rhoI, stiffness=GI)
         shaft.density_T = rhoI * sp.diff(phi, t) ** 2 / 2
         shaft.density_V = GI * sp.diff(phi, x) ** 2 / 2
         system.fields.append(shaft)
-        for end in ("root", "tip"):
-            body = decl.options[end]
-            system.identified[system.coordinate_of[body]] = (shaft, end)
+        system.identified[root] = (shaft, "root")
+        system.identified[tip] = (shaft, "tip")
 
 
 class TipMass(Component):
@@ -245,6 +275,12 @@ class TipMass(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        if not system.has_beam:      # on a rigid arm: a rigid body at radius R + L
+            theta, _ = system.hub_frame
+            L, offset = system.rigid_arm
+            system.discrete_T += (sym["mass"] * ((offset + L) * sp.diff(theta, t)) ** 2 / 2
+                                  + sym["rotary_inertia"] * sp.diff(theta, t) ** 2 / 2)
+            return
         beam = system.beam
         omega_tip = sp.diff(beam.frame[0], t) + sp.diff(beam.func, x, t)
         # x-jet of w; the variational engine evaluates point terms at the beam tip
@@ -277,4 +313,24 @@ def build_system(config) -> System:
         q = system.coordinate_of[spec["component"]]
         system.inputs.append(u)
         system.forces[q] = system.forces.get(q, 0) + u
+    _apply_aliases(system)
     return system
+
+
+def _apply_aliases(system: System) -> None:
+    """A coordinate that moves with another (rigid shaft: ψ ≡ θ) is replaced by it."""
+    if not system.aliases:
+        return
+    reps = dict(system.aliases)
+    system.discrete_T = system.discrete_T.xreplace(reps)
+    system.discrete_V = system.discrete_V.xreplace(reps)
+    for fld in system.fields:
+        fld.density_T = fld.density_T.xreplace(reps)
+        fld.point_T = {k: v.xreplace(reps) for k, v in fld.point_T.items()}
+    forces = {}
+    for q, f in system.forces.items():
+        q = reps.get(q, q)
+        forces[q] = forces.get(q, 0) + f
+    system.forces = forces
+    system.coords = [q for q in system.coords if q not in reps]
+    system.coordinate_of = {k: reps.get(q, q) for k, q in system.coordinate_of.items()}

@@ -39,10 +39,14 @@ RESERVED = {
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
 
 TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
-            "parameter_sets", "default_set", "methods"}
+            "parameter_sets", "default_set", "methods", "dimensionless"}
 ASSUMPTIONS = {
     "hub_radius": (True, "beam root offset by the hub radius R (false: R = 0, clamped on the axis)"),
     "tip_mass": (False, "a rigid tip body of mass M_tip and rotary inertia J_tip at x = L"),
+    "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
+    "rigid_shaft": (False, "the shaft does not twist: rotor, shaft and hub turn together"),
+    "lumped_shaft": (False, "the shaft is a torsion spring G I_s/L_s with its inertia at the "
+                            "rotor end (the discrete model of Table 1)"),
 }
 INPUT_KINDS = {"torque"}
 OUTPUT_KINDS = {"hub_angle", "tip_position", "rotor_angle"}
@@ -100,6 +104,7 @@ class Configuration:
     methods: dict
     source: str = ""
     param_specs: dict = field(default_factory=dict)  # parameter name -> ParameterSpec
+    scaling: object = None      # dimensionless groups (derive.scaling), when declared
 
     @property
     def active_components(self) -> list[ComponentDecl]:
@@ -145,10 +150,24 @@ class Configuration:
             raise ConfigError(f"unknown parameter set {set_name!r} for {self.name} "
                               f"(known: {', '.join(sorted(self.parameter_sets))})")
         values = {k: v for k, (v, _u) in self.parameter_sets[set_name].items()}
-        for key, raw in (overrides or {}).items():
+        overrides = dict(overrides or {})
+        group_names = self.group_names()
+        group_over = {k: overrides.pop(k) for k in list(overrides) if k in group_names}
+        if group_over or (values and set(values) <= set(group_names)):
+            groups = self.groups(set_name)
+            for key, raw in group_over.items():
+                groups[key] = parse_number(key, raw)
+            for g in self.scaling.groups:
+                check_value(g.name, groups[g.name], ParameterSpec("dimensionless", g.constraint))
+            values = self.scaling.to_physical(groups)
+            if overrides:
+                raise ConfigError(f"cannot mix dimensionless groups with physical parameter "
+                                  f"{next(iter(overrides))!r}; give one or the other")
+        for key, raw in overrides.items():
             if key not in self.param_specs:
+                known = list(self.param_specs) + group_names
                 raise ConfigError(f"unknown parameter {key!r} for {self.name} "
-                                  f"(known: {', '.join(self.param_specs)})")
+                                  f"(known: {', '.join(known)})")
             values[key] = parse_number(key, raw)
         out = {}
         for name in self.parameters:
@@ -157,9 +176,31 @@ class Configuration:
             out[name] = check_value(name, values[name], self.param_specs[name])
         return out
 
+    def group_names(self) -> list[str]:
+        return [g.name for g in self.scaling.groups] if self.scaling else []
+
+    def groups(self, set_name: str | None = None, overrides: dict | None = None) -> dict:
+        """The dimensionless groups of a set (given in them, or computed from physical values)."""
+        if not self.scaling:
+            raise ConfigError(f"{self.name} declares no dimensionless groups")
+        set_name = set_name or self.default_set
+        raw = {k: v for k, (v, _u) in self.parameter_sets[set_name].items()}
+        if raw and set(raw) <= set(self.group_names()) and not overrides:
+            return dict(raw)
+        if overrides is None and not (set(raw) <= set(self.group_names())):
+            return self.scaling.to_groups(raw)
+        return self.scaling.to_groups(self.resolve_parameters(set_name, overrides))
+
     def units(self, set_name: str | None = None) -> dict[str, str]:
         set_name = set_name or self.default_set
         return {k: u for k, (_v, u) in self.parameter_sets[set_name].items()}
+
+
+class _Probe:
+    """What a scaling needs to see of a configuration while it is being parsed."""
+
+    def __init__(self, components):
+        self.components = components
 
 
 def parse_number(name: str, raw) -> float:
@@ -318,15 +359,30 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                 raise ConfigError(f"[methods.{mname}] {k} must be a positive number")
         methods[mname] = dict(table)
 
+    scaling = None
+    if "dimensionless" in data:
+        from .scaling import SCALINGS
+        kind = data["dimensionless"]
+        if kind not in SCALINGS:
+            raise ConfigError(f"unknown dimensionless groups {kind!r} (known: {', '.join(SCALINGS)})")
+        try:
+            scaling = SCALINGS[kind](_Probe(components))
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+    group_specs = {g.name: ParameterSpec("dimensionless", g.constraint)
+                   for g in (scaling.groups if scaling else ())}
     psets = {}
     for sname, table in _expect_table(data["parameter_sets"], "[parameter_sets]").items():
         check_identifier(sname, "parameter set name")
         table = _expect_table(table, f"[parameter_sets.{sname}]")
         values = {}
+        kinds = {pname in group_specs for pname in table}
+        if len(kinds) > 1:
+            raise ConfigError(f"set {sname!r} mixes dimensionless groups and physical parameters")
         for pname, entry in table.items():
-            if pname not in specs:
+            if pname not in specs and pname not in group_specs:
                 raise ConfigError(f"unknown parameter {pname!r} in set {sname!r} "
-                                  f"(known: {', '.join(specs)})")
+                                  f"(known: {', '.join(list(specs) + list(group_specs))})")
             if isinstance(entry, dict):
                 _no_unknown(entry, {"value", "unit", "note"}, f"{sname}.{pname}")
                 if "value" not in entry:
@@ -334,7 +390,8 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                 value, unit = entry["value"], str(entry.get("unit", ""))
             else:
                 value, unit = entry, ""
-            values[pname] = (check_value(pname, value, specs[pname]), unit)
+            values[pname] = (check_value(pname, value, specs.get(pname) or group_specs[pname]),
+                             unit)
         psets[sname] = values
     default = data.get("default_set", next(iter(psets), None))
     if default not in psets:
@@ -343,7 +400,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     cfg = Configuration(name=name, description=str(data.get("description", "")),
                         components=components, assumptions=assumptions, inputs=inputs,
                         outputs=outputs, parameter_sets=psets, default_set=default,
-                        methods=methods, source=source, param_specs=specs)
+                        methods=methods, source=source, param_specs=specs, scaling=scaling)
     for sname in psets:  # every set must be complete for the active components
         cfg.resolve_parameters(sname)
     return cfg

@@ -200,3 +200,20 @@ def finite_element(system: System) -> ElementModel:
         layout["shaft"] = ends
     return ElementModel(Me, Ke, Pt, Mc, Bc, system.frame_offset + system.length,
                         shaft_M, shaft_K, layout)
+
+
+def lumped_model(system: System):
+    """M q̈ + K q = B u of a system of rigid bodies and springs only (no continuum left):
+    M = ∂²(2T)/∂q̇², K = ∂²(2V)/∂q², B = ∂Q/∂u — Lagrange's equations on the coordinates."""
+    if system.fields:
+        raise ValueError("lumped_model is for systems without continua")
+    qd = sp.symbols(f"qd0:{len(system.coords)}")
+    q = sp.symbols(f"q0:{len(system.coords)}")
+    vel = {sp.diff(c, t): v for c, v in zip(system.coords, qd)}
+    T2 = sp.expand(2 * system.discrete_T.xreplace(vel))
+    V2 = sp.expand(2 * system.discrete_V.xreplace(dict(zip(system.coords, q))))
+    M = sp.hessian(T2, list(qd)) / 2
+    K = sp.hessian(V2, list(q)) / 2
+    u = system.inputs[0]
+    B = sp.Matrix([sp.diff(system.forces.get(c, 0), u) for c in system.coords])
+    return M, K, B

@@ -98,12 +98,20 @@ def _coefficient_pair(field_eq, func):
 
 def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> ExactModel:
     system = eom.system
-    beam = system.beam
-    U = sp.Symbol("U")
-    # λ from the beam: a Y'''' + b s² Y = 0 with Y'''' = (λ/L)⁴ Y  →  s² = −a λ⁴ / (b L⁴)
-    n_b, a_b, b_b = _coefficient_pair(eom.field_equations[beam.name], beam.func)
-    s2 = sp.simplify(-a_b * lam ** 4 / (b_b * beam.length ** 4))
+    if not system.fields:
+        raise ValueError("no continuum left (rigid/lumped parts only): use lumped_model()")
+    # λ is the beam's eigenvalue (or, without a flexible beam, the first field's wavenumber):
+    #   a Y'''' + b s² Y = 0, Y'''' = (λ/L)⁴ Y  →  s² = −a λ⁴/(b L⁴);
+    #   a F'' + b s² F = 0,  F'' = −(λ/L)² F    →  s² = a λ²/(b L²).
+    beam = system.beam if system.has_beam else None
+    ref = beam or system.fields[0]
+    n_r, a_r, b_r = _coefficient_pair(eom.field_equations[ref.name], ref.func)
+    if n_r == 4:
+        s2 = sp.simplify(-a_r * lam ** 4 / (b_r * ref.length ** 4))
+    else:
+        s2 = sp.simplify(a_r * lam ** 2 / (b_r * ref.length ** 2))
     omega2 = -s2
+    U = sp.Symbol("U")
 
     solutions, z_syms, unknowns = {}, [], []
     start = 0
@@ -111,7 +119,7 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
         n, a, b = _coefficient_pair(eom.field_equations[fld.name], fld.func)
         if n != fld.order:
             raise ValueError(f"field {fld.name}: unexpected order {n}")
-        if fld is beam:
+        if fld is ref:
             wave = lam
         elif n == 2:       # a F'' + b s² F = 0,  s² = −ω²  →  F'' = −(Λ/L)² F, (Λ/L)² = −b ω²/a
             wave = sp.sqrt(sp.simplify(-b * omega2 / a)) * fld.length
@@ -219,11 +227,17 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
 
     out_rows = {}
     for name, spec in outputs.items():
+        theta = system.hub_frame[0]
         if spec["kind"] == "hub_angle":
-            expr = amplitude[beam.frame[0]]
+            expr = amplitude[theta]
         elif spec["kind"] == "rotor_angle":
-            psi = next(q for q in system.coords if q.func.__name__ == "psi")
+            psi = next((q for q in system.coords if q.func.__name__ == "psi"), None)
+            if psi is None:   # a rigid shaft: the rotor moves with the hub
+                psi = next(v for k, v in system.aliases.items() if k.func.__name__ == "psi")
             expr = amplitude[psi]
+        elif spec["kind"] == "tip_position" and beam is None:   # rigid arm: (R + L)Θ
+            L, offset = system.rigid_arm
+            expr = (offset + L) * amplitude[theta]
         elif spec["kind"] == "tip_position":   # y(L) = (R + L)Θ + W(L)
             expr = field_value(beam.name, 0, beam.length) + beam.frame_displacement(
                 beam.length).subs(beam.frame[0], amplitude[beam.frame[0]])
@@ -248,6 +262,17 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
     rigid_mass = _rigid_modal_mass(system)
     return ExactModel(matrix, rhs, out_rows, unknowns, solutions, sp.expand(dens_total),
                       sp.expand(lumped), omega2, rigid_mass, degrees)
+
+
+def characteristic_function(model: ExactModel, simplify=True) -> sp.Expr:
+    """det M(λ) expanded symbolically — for the small matrices of special cases only
+    (the rigid-beam 2×2 gives eq. 14 of seed 001 in closed form); large ones stay matrices."""
+    if model.matrix.shape[0] > 3:   # a 5×5 already takes minutes and 10⁵ operations
+        raise ValueError("refusing to expand a determinant larger than 3×3; keep the matrix")
+    D = model.matrix.det(method="berkowitz")
+    scale = sp.Mul(*[(1 + lam) ** d for d in model.row_degrees])
+    D = sp.expand(D * scale)
+    return sp.simplify(D) if simplify else D
 
 
 def _rigid_modal_mass(system: System):

@@ -25,7 +25,7 @@ from . import loader
 from .roots import det_and_derivative, find_roots
 
 METHODS = ("exact", "assumed_modes", "system_modes", "fem")
-ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL = 0.05, 0.05, 1e-13   # grid ≪ root spacing (≈ π)
+ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL = 1e-4, 0.05, 1e-13   # grid ≪ root spacing (≈ π)
 
 
 @dataclass
@@ -160,10 +160,7 @@ class Model:
         if self.method in ("exact", "system_modes"):
             return self.exact_roots(k, p)
         M, K = self.ritz(p)[:2]
-        w2 = np.sort(sla.eigh(K, M, eigvals_only=True))
-        sv = np.linalg.svd(K, compute_uv=False)
-        n_rigid = int(np.sum(sv < 1e-11 * sv[0]))   # null space of K: rigid-body modes
-        w2 = w2[n_rigid:]
+        w2 = flexible_eigenvalues(K, M)
         if len(w2) < k:
             raise ConfigError(f"{self.method} with n = {self.n} has only {len(w2)} flexible modes")
         return self.lam_from_omega(np.sqrt(w2[:k]), p)
@@ -272,7 +269,10 @@ class Model:
         _, f0 = frame(0.0, 1.0, p)
         _, f1 = frame(1.0, 1.0, p)
         s = 1.0 / np.sqrt(rigid_mass)
-        modes = [Mode(0.0, 0.0, np.r_[np.zeros(4), s], float(f0) * s, s, float(f1) * s)]
+        # the rigid mode: every body turns by s, beams ride their frame (z unused)
+        modes = [Mode(0.0, 0.0, np.full(self.dims["n_exact"], np.nan), float(f0) * s, s,
+                      float(f1) * s)]
+        beam = slice(*self.dims["fields"][self.dims["beam"]])
         nodes, weights = gauss_legendre(200)
         kin = self.function("modal_kinetic")
         for lam in lams:
@@ -284,22 +284,33 @@ class Model:
             z = z / np.sqrt(weights @ dens + lumped)
             B0 = frame(0.0, lam, p)[0].full()
             B1 = frame(1.0, lam, p)[0].full()
-            if B1[0] @ z[:4] < 0:  # sign convention: positive tip displacement
+            if B1[0] @ z[beam] < 0:  # sign convention: positive tip displacement
                 z = -z
             modes.append(Mode(float(lam), float(self.omega(lam, p)[0]), z,
-                              float(B0[0] @ z[:4]), float(B0[1] @ z[:4]), float(B1[0] @ z[:4])))
+                              float(B0[0] @ z[beam]), float(B0[1] @ z[beam]),
+                              float(B1[0] @ z[beam])))
+        self._rigid_scale = s
         return modes
 
-    def shape(self, mode: Mode, xi, params=None, derivative=0):
-        """φ⁽ᵏ⁾(x) of a mode on ξ = x/L (inertial displacement y)."""
+    def shape(self, mode: Mode, xi, params=None, derivative=0, field=None):
+        """A mode's shape on ξ = x/L_f: the beam's inertial displacement y(x) (default) or
+        another field's value (``field="phi"``: shaft twist φ(x))."""
         p = self.params(params)
-        xi = np.atleast_1d(xi)
+        xi = np.atleast_1d(np.asarray(xi, float))
+        field = field or self.dims["beam"]
+        beam = field == self.dims["beam"]
         if mode.lam == 0.0:
+            if not beam:
+                return np.full(len(xi), mode.dphi0 if derivative == 0 else 0.0)
             frame = self.function("mode_basis").map(len(xi))(xi.reshape(1, -1), 1.0, p)[1]
-            return (frame.full().ravel() if derivative == 0 else np.full(len(xi), 1.0)) * mode.z[4]
-        B = self.function("mode_basis").map(len(xi))(xi.reshape(1, -1), mode.lam, p)[0].full()
-        B = B.reshape(4, len(xi), 4).transpose(1, 0, 2)
-        return B[:, derivative, :] @ mode.z[:4]
+            return (frame.full().ravel() if derivative == 0 else np.full(len(xi), 1.0)) \
+                * mode.dphi0
+        name = "mode_basis" if beam else f"mode_basis_{field}"
+        B = self.function(name).map(len(xi))(xi.reshape(1, -1), mode.lam, p)[0].full()
+        lo, hi = self.dims["fields"][field]
+        order = B.shape[0]
+        B = B.reshape(order, len(xi), hi - lo).transpose(1, 0, 2)
+        return B[:, derivative, :] @ mode.z[lo:hi]
 
     # -- state space ------------------------------------------------------------------------
     def state_space(self, params=None, zeta=0.0):
@@ -388,6 +399,22 @@ class Model:
             args["p"] = pval
         X = np.hstack([x0.reshape(-1, 1), F(**args)["xf"].full()])
         return t, (C @ X).T, X.T
+
+
+def flexible_eigenvalues(K, M):
+    """ω² of K v = ω² M v without the rigid-body modes.
+
+    The rigid modes span the null space of K, found on the Jacobi-scaled K (stiffnesses of a
+    soft shaft and a stiff beam differ by many decades); the problem is then solved on the
+    M-orthogonal complement, so no rounding-level 'zero' can masquerade as a flexible mode."""
+    d = 1.0 / np.sqrt(np.abs(np.diag(K)) + np.abs(np.diag(M)) * 1e-300)
+    Ks = K * d[:, None] * d[None, :]
+    u, sv, vt = np.linalg.svd(Ks)
+    null = vt[sv < 1e-10 * sv[0]].T * d[:, None]          # back to the original coordinates
+    if null.shape[1]:
+        Q = sla.null_space((M @ null).T)
+        K, M = Q.T @ K @ Q, Q.T @ M @ Q
+    return np.sort(sla.eigh(K, M, eigvals_only=True))
 
 
 def load(config, method="exact", n=None, backend="compiled", assumptions=None, progress=None):

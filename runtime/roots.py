@@ -40,9 +40,19 @@ def det_and_derivative(M: np.ndarray, dM: np.ndarray):
 MAX_PHASE_STEP = np.pi / 8   # no field's wavenumber advances more than this per grid step
 
 
+GEOMETRIC = 0.25             # near λ = 0 the spacing is at most this fraction of λ
+
+
 def adaptive_grid(lo, hi, step, rate=None):
-    """Grid on [lo, hi] with spacing ≤ step and ≤ MAX_PHASE_STEP / rate(λ) (fine in λ and η)."""
-    coarse = np.arange(lo, hi + step / 2, step)
+    """Grid on [lo, hi]: spacing ≤ step, ≤ MAX_PHASE_STEP / rate(λ) (fine in λ and in η), and
+    geometric (≤ GEOMETRIC·λ) close to λ = 0, where roots of a soft driveline can sit."""
+    head = []
+    a = lo
+    while a < min(hi, step / GEOMETRIC):
+        head.append(a)
+        a *= 1 + GEOMETRIC
+    start = a if head else lo
+    coarse = np.concatenate([np.array(head), np.arange(start, hi + step / 2, step)])
     if rate is None:
         return coarse
     r = rate(coarse)
@@ -53,14 +63,15 @@ def adaptive_grid(lo, hi, step, rate=None):
     return np.concatenate(pieces)
 
 
-def find_roots(D_dD, k: int, lam_min: float = 0.05, lam_max: float = 200.0, step: float = 0.05,
+def find_roots(D_dD, k: int, lam_min: float = 1e-4, lam_max: float = 200.0, step: float = 0.05,
                tol: float = 1e-13, grow: bool = True, rate=None):
     """First k roots of D in (lam_min, lam_max]; ``D_dD(array) -> (D, D')`` is vectorized,
     ``rate(array)`` the largest phase rate dΛ/dλ of the fields (refines the grid)."""
     roots = []
-    lo = lam_min
+    lo, width = lam_min, 2.0
     while len(roots) < k and lo < lam_max:
-        hi = min(lam_max, lo + max(20.0, 4.0 * k))
+        hi = min(lam_max, lo + width)
+        width *= 2
         grid = adaptive_grid(lo, hi, step, rate)
         D, dD = D_dD(grid)
         for a, b, Da, Db, dDa, dDb in zip(grid[:-1], grid[1:], D[:-1], D[1:], dD[:-1], dD[1:]):

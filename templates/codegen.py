@@ -108,8 +108,9 @@ def generate(cfg, progress=None) -> dict:
         cg = ca.CodeGenerator(f"{prefix}_casadi.c", {"with_header": True})
         for f in functions:
             cg.add(f)
-        ode = next(f for f in functions if f.name().startswith(f"{prefix}_ode_"))
-        cg.add(ode.jacobian())
+        for f in functions:   # cvodes needs the Jacobian of a compiled right-hand side
+            if f.name().startswith(f"{prefix}_ode_"):
+                cg.add(f.jacobian())
         cg.generate(tmp + os.sep)
         c_text = (Path(tmp) / f"{prefix}_casadi.c").read_text()
         h_text = (Path(tmp) / f"{prefix}_casadi.h").read_text()
