@@ -87,6 +87,8 @@ class Model:
         """Parameter vector p from a dict (any subset, overriding the set) or a vector."""
         if isinstance(params, np.ndarray) and params.ndim == 1:
             return params.astype(float)
+        if isinstance(params, dict) and set(self.module.PARAMETERS) <= set(params):
+            return np.array([float(params[k]) for k in self.module.PARAMETERS])  # complete set
         values = self.config.resolve_parameters(set_name, params or {})
         return np.array([values[k] for k in self.module.PARAMETERS], float)
 
@@ -306,7 +308,7 @@ class Model:
             return (frame.full().ravel() if derivative == 0 else np.full(len(xi), 1.0)) \
                 * mode.dphi0
         name = "mode_basis" if beam else f"mode_basis_{field}"
-        B = self.function(name).map(len(xi))(xi.reshape(1, -1), mode.lam, p)[0].full()
+        B = self.function(name).map(len(xi)).call([xi.reshape(1, -1), mode.lam, p])[0].full()
         lo, hi = self.dims["fields"][field]
         order = B.shape[0]
         B = B.reshape(order, len(xi), hi - lo).transpose(1, 0, 2)
