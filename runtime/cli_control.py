@@ -139,6 +139,9 @@ def cmd_closed_loop(args):
     s.update({"controller": real.name, "kind": real.kind, "gains": real.gains,
               "sample_time": real.ts, "u_max": None if math.isinf(real.u_max) else real.u_max,
               "saturated_fraction": float(np.mean(tr.u != tr.v))})
+    if d.ctrl.time_domain == "continuous":
+        _A, sp = C.closed_loop_continuous(P, d)
+        s["continuous_poles"] = [[float(v.real), float(v.imag)] for v in sp]
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         _plot(Path(args.out) / "slew.png", P, [(real.name, tr)], f"{cfg.name}: {real.name}")
@@ -158,6 +161,9 @@ def _print_summary(s):
     m = s["margins"]
     print(f"margins: gain {m['gain_margin_db']} dB, phase {m['phase_margin_deg']} deg, "
           f"stability (min |1+L|) {m['stability_margin']}")
+    if "continuous_poles" in s:
+        sp = np.array([complex(*v) for v in s["continuous_poles"]])
+        print(f"analog loop (before Tustin): max Re(s) = {sp.real.max():.4f} 1/s")
     print(f"tip ISE {s['ise_tip']:.6g} in²·s, peak torque {s['u_peak']:.6g}, "
           f"saturated {100 * s['saturated_fraction']:.1f} % of samples")
 

@@ -432,17 +432,30 @@ def design_lqg(ctrl, plant, outs, opts):
     """(K, L, model A/B) of the LQG controller: discrete (ZOH plant) or continuous."""
     import control
     Cy = plant.output_rows(outs)
-    if ctrl.time_domain == "discrete":
-        A, B = plant.discrete(ctrl.sample_time)
-        Q, R, RN = _weights_lqg(opts, plant, outs, plant.A)
-        K, _, _ = control.dlqr(A, B, Q, R)
-        L, _, _ = control.dlqe(A, np.eye(len(A)), Cy, _process_noise(B, opts), RN)
-    else:
-        A, B = plant.A, plant.B
-        Q, R, RN = _weights_lqg(opts, plant, outs, plant.A)
-        K, _, _ = control.lqr(A, B, Q, R)
-        L, _, _ = control.lqe(A, np.eye(len(A)), Cy, _process_noise(B, opts), RN)
-    return np.asarray(K, float), np.asarray(L, float), A, B, Cy
+    disc = ctrl.time_domain == "discrete"
+    A, B = plant.discrete(ctrl.sample_time) if disc else (plant.A, plant.B)
+    lqr, lqe = (control.dlqr, control.dlqe) if disc else (control.lqr, control.lqe)
+    Q, R, RN = _weights_lqg(opts, plant, outs, plant.A)
+    try:
+        K = np.asarray(lqr(A, B, Q, R)[0], float)
+    except (ValueError, np.linalg.LinAlgError):
+        # the Schur-vector Riccati solver gives up on some weightings: start from the default
+        # weights and follow Newton–Kleinman (monotone from any stabilizing gain)
+        g0, _ = defaults(ctrl, plant)
+        Q0, R0, _ = _weights_lqg({**opts, **g0}, plant, outs, plant.A)
+        K0 = np.asarray(lqr(A, B, Q0, R0)[0], float)
+        K = np.asarray(kleinman(ca.DM(A), ca.DM(B), ca.DM(Q), float(R[0, 0]), ca.DM(K0), 60,
+                                disc), float)
+        if not np.all(np.isfinite(K)) or (np.max(np.abs(np.linalg.eigvals(A - B @ K))) >= 1
+                                          if disc else np.linalg.eigvals(A - B @ K).real.max() >= 0):
+            raise ConfigError("lqg: the LQR Riccati equation has no stabilizing solution for "
+                              "these weights") from None
+    try:
+        L = np.asarray(lqe(A, np.eye(len(A)), Cy, _process_noise(B, opts), RN)[0], float)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise ConfigError(f"lqg: Kalman filter design failed ({exc}); check the noise "
+                          f"variances") from None
+    return K, L, A, B, Cy
 
 
 class Design:
@@ -480,7 +493,8 @@ class Design:
         self.int_mask = self._int_mask()
 
     # continuous or discrete matrices (casadi), discretized (Tustin) when continuous
-    def _matrices(self, g):
+    def _matrices(self, g, analog=False):
+        """Discrete (Ac, Bc, Cc, Dc, Baw); ``analog``: the continuous design before Tustin."""
         c, o, P = self.ctrl, self.options, self.plant
         ts = c.sample_time
         disc = c.time_domain == "discrete"
@@ -554,6 +568,8 @@ class Design:
             Bawm = Bm       # the observer is always fed the applied (saturated) torque
         T = ca.MX if any(isinstance(m, ca.MX) for m in (Ac, Bc, Cc, Dcm, Bawm)) else ca.SX
         Ac, Bc, Cc, Dcm, Bawm = (T(m) for m in (Ac, Bc, Cc, Dcm, Bawm))
+        if analog:
+            return Ac, Bc, Cc, Dcm, Bawm
         if not disc:
             return tustin(Ac, ca.horzcat(Bc, Bawm), Cc, ca.horzcat(Dcm, T.zeros(1, 1)), ts)
         return Ac, Bc, Cc, Dcm, Bawm
@@ -575,6 +591,16 @@ class Design:
         if k == "pid":
             names.append("integral")
         return names
+
+    def analog(self, gains=None):
+        """Continuous controller (Ac, Bc, Cc, Dc) of a ``time_domain = "continuous"`` design."""
+        if self.ctrl.time_domain != "continuous":
+            raise ConfigError(f"controller {self.ctrl.name} is discrete-time")
+        g = {**self.gains, **(gains or {})}
+        gs = {k: float(g[k]) for k in self.gain_names}
+        mats = self._matrices(gs, analog=True)
+        return tuple(np.asarray(ca.evalf(m) if isinstance(m, (ca.SX, ca.MX)) else ca.DM(m), float)
+                     for m in mats[:4])
 
     def realize(self, gains=None) -> Realization:
         g = {**self.gains, **(gains or {})}
@@ -631,6 +657,16 @@ def closed_loop(plant: Plant, real: Realization, ctrl_cont=None) -> ClosedLoop:
         s = np.log(z.astype(complex)) / real.ts     # z = 0 (delay states) -> -inf
     out = ClosedLoop(A, B, z, s, bool(np.max(np.abs(z)) < 1 - 1e-12))
     return out
+
+
+def closed_loop_continuous(plant: Plant, design: Design, gains=None):
+    """Analog loop of a continuous-time design: (A_cl, poles), plant x' = Ax + Bu, y = Cx,
+    controller xc' = Ac xc + Bc w, u = Cc xc + Dc w (no saturation)."""
+    Ac, Bc, Cc, Dc = design.analog(gains)
+    Cy = plant.output_rows(design.outputs)
+    Dy, By = Dc[:, 1:], Bc[:, 1:]
+    A = np.block([[plant.A + plant.B @ Dy @ Cy, plant.B @ Cc], [By @ Cy, Ac]])
+    return A, np.linalg.eigvals(A)
 
 
 def damping(s_poles):

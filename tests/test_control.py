@@ -46,6 +46,20 @@ def test_presets_stable(plant, name, domain):
     assert min(C.flexible_damping(plant, cl, 1)) > 0.01          # at least the open loop's
 
 
+@pytest.mark.parametrize("name", ["pd", "pid", "pd_tip", "lqg"])
+def test_continuous_design_analog_loop(plant, name):
+    """Analog loop poles of a continuous design ≈ the sampled (Tustin, 1 kHz) loop's, as s."""
+    d = C.design(name, plant, {"time_domain": "continuous"})
+    _A, poles = C.closed_loop_continuous(plant, d)
+    assert poles.real.max() < 0
+    sampled = C.closed_loop(plant, d.realize()).s_poles
+    for p in poles[np.abs(poles) < 150]:   # well below Nyquist (3142 rad/s); Tustin warps the
+        # fast real pole of pd_tip (derivative filter at 560 rad/s in the loop) by ~17 %
+        assert np.min(np.abs(sampled - p)) < 0.2 * abs(p)
+    with pytest.raises(ConfigError, match="discrete-time"):
+        C.design(name, plant).analog()
+
+
 def test_pid_integral_rejects_disturbance(plant):
     """With a constant torque disturbance only the integrator removes the hub-angle offset."""
     for name, expect_zero in (("pd", False), ("pid", True)):
@@ -116,6 +130,23 @@ def test_kleinman_tracks_riccati(plant):
     K, _, _ = control.dlqr(*plant.discrete(real.ts), Q, R)
     np.testing.assert_allclose(-real.Cc, np.asarray(K).ravel(), rtol=1e-7,
                                atol=1e-9 * abs(K).max())
+
+
+def test_lqr_fallback_when_riccati_solver_fails(plant, monkeypatch):
+    """scipy's DARE (QZ reordering) gives up on some weightings: Newton–Kleinman from the
+    default weights must then reach the same gain."""
+    w = {"q_theta": 806.7, "q_tip": 1.57, "q_rate": 0.04, "r": 0.5}
+    ref = C.design({"kind": "lqg", "gains": w}, plant).K0
+    real_dlqr = control.dlqr
+    default_r = C.defaults(C.load_controller("lqg"), plant)[0]["r"]
+
+    def flaky(A, B, Q, R):
+        if abs(R[0, 0] - default_r) > 1e-12 * default_r:
+            raise ValueError("Reordering of (A, B) failed")
+        return real_dlqr(A, B, Q, R)
+    monkeypatch.setattr(control, "dlqr", flaky)
+    got = C.design({"kind": "lqg", "gains": w}, plant).K0
+    np.testing.assert_allclose(got, ref, rtol=1e-7, atol=1e-9 * abs(ref).max())
 
 
 def test_tustin_matches_scipy(plant):
