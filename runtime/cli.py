@@ -81,6 +81,13 @@ def build_parser():
     s.add_argument("--points", type=int, default=201)
     s.add_argument("--zeta", type=float, default=0.0)
     s.add_argument("--out", default=None, help="PNG file")
+    sw = sub.add_parser("sweep", help="eigenvalues over a parameter range, tracked by MAC")
+    _common(sw)
+    sw.add_argument("--vary", required=True, metavar="NAME=START:STOP:N[:log]",
+                    help="the swept parameter (log spacing with :log)")
+    sw.add_argument("-k", type=int, default=5)
+    sw.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
+    sw.add_argument("--out", default=None, help="folder for sweep.csv and sweep.png")
     r = sub.add_parser("report", help="write the report folder (markdown + PNG)")
     r.add_argument("config")
     r.add_argument("--out", default=None)
@@ -230,6 +237,66 @@ def cmd_simulate(args):
             print(f"{t[i]:>10.5f} " + " ".join(f"{v:>14.6e}" for v in y[i]))
 
 
+def _vary(text):
+    name, _, spec = text.partition("=")
+    parts = spec.split(":")
+    if not name or len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] != "log"):
+        raise ConfigError(f"--vary expects NAME=START:STOP:N[:log], got {text!r}")
+    from ..derive.config import parse_number
+    start, stop = parse_number(name, parts[0]), parse_number(name, parts[1])
+    try:
+        n = int(parts[2])
+    except ValueError:
+        raise ConfigError(f"--vary: N must be an integer, got {parts[2]!r}") from None
+    if n < 2 or not (np.isfinite(start) and np.isfinite(stop)):
+        raise ConfigError("--vary: need N >= 2 and finite bounds")
+    if len(parts) == 4:
+        if start <= 0 or stop <= 0:
+            raise ConfigError("--vary: log spacing needs positive bounds")
+        return name.strip(), np.logspace(np.log10(start), np.log10(stop), n)
+    return name.strip(), np.linspace(start, stop, n)
+
+
+def cmd_sweep(args):
+    from .sweep import sweep
+    cfg = load_config(args.config, _assumptions(args.assume))
+    name, values = _vary(args.vary)
+    base = _overrides(args.param)
+    known = set(cfg.param_specs) | set(cfg.group_names())
+    if name not in known:
+        raise ConfigError(f"unknown parameter {name!r} for {cfg.name}")
+    for v in (values[0], values[-1]):          # validate both ends before any work
+        cfg.resolve_parameters(args.set_name, {**base, name: v})
+    res = sweep(cfg.source, name, values, base, k=args.k, jobs=args.jobs,
+                assumptions=_assumptions(args.assume) or None, set_name=args.set_name)
+    if args.out:
+        from pathlib import Path
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        res.write_csv(out / "sweep.csv")
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for i in range(args.k):
+            ax.plot(values, res.sorted[:, i], "-", lw=1.2, label=f"λ{i + 1}")
+        ax.set_xscale("log" if args.vary.endswith(":log") else "linear")
+        ax.set_xlabel(name)
+        ax.set_ylabel("λ")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.savefig(out / "sweep.png", dpi=110, bbox_inches="tight")
+        print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
+    if args.json:
+        print(json.dumps({"parameter": name, "values": values.tolist(),
+                          "lambda": res.sorted.tolist(), "tracked": res.tracked.tolist(),
+                          "mac": res.mac.tolist()}))
+    elif not args.out:
+        for v, row in zip(values, res.sorted):
+            print(f"{v:>12.5g} " + " ".join(f"{x:>10.6f}" for x in row))
+    return 0
+
+
 def cmd_generate(args):
     from ..templates import codegen
     if args.check:
@@ -258,6 +325,7 @@ def cmd_report(args):
 
 
 COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_bode,
+            "sweep": cmd_sweep,
             "simulate": cmd_simulate, "generate": cmd_generate, "report": cmd_report}
 
 

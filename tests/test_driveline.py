@@ -191,3 +191,25 @@ def test_mode_shapes_of_both_fields(exact):
         # continuity at the hub: the shaft's end angle is the beam's root slope (θ = y'(0))
         assert phi[-1] == pytest.approx(md.dphi0, rel=1e-8)
         assert y[0] == pytest.approx(md.phi0, rel=1e-8)        # y(0) = r θ
+
+
+def test_sweep_tracks_modes_and_cli(tmp_path):
+    from flexsym.runtime.cli import main
+    from flexsym.runtime.sweep import mac_matrix, sweep
+    base = {"R_a": 1.0, "R_b": 1.0, "R_c": 1000.0, "R_d": 1000.0, "R_e": 0.0, "R_f": 0.0,
+            "r_bar": 0.001}
+    res = sweep(load_config(CFG).source, "R_b", np.logspace(-2, 2, 16), base, k=4, jobs=2,
+                progress=False)
+    assert res.sorted.shape == (16, 4) and np.all(np.diff(res.sorted, axis=1) > 0)
+    assert np.all(np.diff(res.sorted[:, 0]) < 0)        # a softer shaft lowers every frequency
+    assert np.all(res.mac[1:] > 0.5)
+    # the eigenvalues at each point are the single-point ones
+    single = flexsym.load(CFG).eigenvalues(4, {**base, "R_b": res.values[7]})
+    assert res.sorted[7] == pytest.approx(single, rel=1e-12)
+    A = np.eye(3)
+    assert mac_matrix(A, A) == pytest.approx(np.eye(3))
+    assert main(["sweep", CFG, "--set", "figures", "--vary", "R_a=0.1:10:5:log", "-k", "3",
+                 "--jobs", "1", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "sweep.csv").read_text().count("\n") == 6
+    assert (tmp_path / "sweep.png").stat().st_size > 1000
+    assert main(["sweep", CFG, "--vary", "R_a=1:2:x"]) == 2
