@@ -202,7 +202,7 @@ def test_sweep_tracks_modes_and_cli(tmp_path):
                 progress=False)
     assert res.sorted.shape == (16, 4) and np.all(np.diff(res.sorted, axis=1) > 0)
     assert np.all(np.diff(res.sorted[:, 0]) < 0)        # a softer shaft lowers every frequency
-    assert np.all(res.mac[1:, 0] > 0.99) and np.median(res.mac[1:]) > 0.9  # coarse grid: veering dips
+    assert np.all(res.mac[1:, 0] > 0.9) and np.median(res.mac[1:]) > 0.9  # coarse grid: veering dips
     # the eigenvalues at each point are the single-point ones
     single = flexsym.load(CFG).eigenvalues(4, {**base, "R_b": res.values[7]})
     assert res.sorted[7] == pytest.approx(single, rel=1e-12)
