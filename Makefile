@@ -3,7 +3,6 @@ PY      ?= python3
 VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
-REPORT  ?= report/hub_beam
 
 .PHONY: demo test test-slow generate check bench clean venv arm-toolchain
 
@@ -16,15 +15,16 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 generate: $(STAMP)
-	$(BIN)/flexsym generate hub_beam
+	$(BIN)/flexsym generate hub_beam rotor_shaft_hub_beam
 
 check: $(STAMP)
 	$(BIN)/flexsym generate --check
 
 demo: $(STAMP)
-	$(BIN)/flexsym generate hub_beam
-	$(BIN)/flexsym report hub_beam --out $(REPORT)
-	@echo "report written to $(REPORT)/report.md"
+	$(BIN)/flexsym generate hub_beam rotor_shaft_hub_beam
+	$(BIN)/flexsym report hub_beam --out report/hub_beam
+	$(BIN)/flexsym report rotor_shaft_hub_beam --out report/rotor_shaft_hub_beam
+	@echo "reports written to report/hub_beam/ and report/rotor_shaft_hub_beam/"
 
 # Cortex-M4F cross compiler used by tests/test_export_c.py (Debian/Ubuntu, needs root)
 arm-toolchain:
