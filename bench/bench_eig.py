@@ -27,15 +27,15 @@ import time
 import numpy as np
 
 import flexsym
-from flexsym.runtime.roots import find_roots
+from flexsym.runtime.model import ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL
+from flexsym.runtime.roots import adaptive_grid, find_roots
 
-LAM_MIN, STEP, TOL = 0.05, 0.05, 1e-13
+LAM_MIN, STEP, TOL = ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL
 
 
 def window(k, lam_min=LAM_MIN, step=STEP):
-    """The first grid window find_roots uses: [lam_min, lam_min + max(20, 4k)] in steps."""
-    hi = lam_min + max(20.0, 4.0 * k)
-    return np.arange(lam_min, hi + step / 2, step)
+    """The grid the C root finder marches (geometric near 0, then ``step``), up to λ = 20."""
+    return adaptive_grid(lam_min, lam_min + max(20.0, 4.0 * k), step)
 
 
 class BatchChar:
