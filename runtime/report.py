@@ -1,4 +1,5 @@
-"""Markdown + PNG report for the hub–beam configuration (Craig, Mattice & Coleman 1990).
+"""Markdown + PNG reports: hub–beam (Craig, Mattice & Coleman 1990) and, in
+``report_driveline``, the rotor–shaft–hub–beam driveline (Kural & Ozkaya).
 
     from flexsym.runtime.report import write_report
     write_report("hub_beam", "/tmp/rep")
@@ -6,13 +7,12 @@
 Every number in the report is computed here from the flexsym API; nothing published is typed
 in. The only external numbers are the printed Appendix C matrices, read (if present) from
 ``configs/reference/craig1990_appendix_c.toml``; that column is skipped when the file is absent.
-Each section is its own function; a failing section is reported in the markdown and the
-report continues.
+Each section is its own function; a failing section is reported in the markdown (one line),
+the report continues and ``write_report`` raises RuntimeError at the end.
 """
 from __future__ import annotations
 
 import time
-import traceback
 from pathlib import Path
 
 import numpy as np
@@ -406,27 +406,58 @@ SECTIONS = [("exact roots", section_exact), ("Appendix B", section_appendix_b),
             ("parameter sweeps", section_sweeps)]
 
 
+def report_sections() -> dict:
+    """Section lists by configuration (the driveline's live in ``report_driveline``)."""
+    from .report_driveline import DRIVELINE_SECTIONS
+    return {"hub_beam": SECTIONS, "rotor_shaft_hub_beam": DRIVELINE_SECTIONS}
+
+
+def _contexts() -> dict:
+    from .report_driveline import DrivelineCtx
+    return {"hub_beam": _Ctx, "rotor_shaft_hub_beam": DrivelineCtx}
+
+
+def _one_line(e: Exception) -> str:
+    msg = str(e).strip().splitlines()
+    return f"{type(e).__name__}: {msg[0]}" if msg else type(e).__name__
+
+
 def write_report(config_name: str, out_dir: str, progress=print) -> Path:
-    """Write ``out_dir/report.md`` and PNG plots; returns the report path."""
+    """Write ``out_dir/report.md`` and PNG plots; returns the report path.
+
+    The sections are picked by configuration. A failing section is noted in the markdown (one
+    line, no traceback), the report is still written, and then RuntimeError is raised.
+    """
+    from flexsym.derive.config import ConfigError
+    sections = report_sections().get(config_name)
+    if sections is None:
+        raise ConfigError(f"no report sections for configuration {config_name!r} "
+                          f"(known: {', '.join(sorted(report_sections()))})")
     t0 = time.time()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     progress(f"report: loading {config_name}")
-    c = _Ctx(config_name, out, progress)
+    c = _contexts()[config_name](config_name, out, progress)
     parts = [f"# flexsym report: {config_name}\n\nAll values computed by flexsym "
              f"(flexsym {flexsym.__version__}).\n"]
-    for title, fn in SECTIONS:
+    failed = []
+    for title, fn in sections:
         ts = time.time()
         progress(f"report: {title} ...")
         try:
             parts.append(fn(c))
         except Exception as e:
-            progress(f"report: {title} FAILED: {e!r}")
-            parts.append(f"## {title}\n\n**Section failed:** `{e!r}`\n\n```\n"
-                         f"{traceback.format_exc()}```\n")
+            line = _one_line(e)
+            failed.append(f"{title} ({line})")
+            progress(f"report: {title} FAILED: {line}")
+            parts.append(f"## {title}\n\n**Section failed:** `{line}`\n")
         progress(f"report: {title} done ({time.time() - ts:.1f} s)")
+    if failed:
+        parts.append(f"\n**{len(failed)} section(s) failed:** " + "; ".join(failed) + "\n")
     parts.append(f"\n---\nGenerated in {time.time() - t0:.1f} s.\n")
     path = out / "report.md"
     path.write_text("\n".join(parts))
     progress(f"report: wrote {path} ({time.time() - t0:.1f} s)")
+    if failed:
+        raise RuntimeError(f"report: {len(failed)} section(s) failed: " + "; ".join(failed))
     return path

@@ -1,0 +1,252 @@
+"""Report sections for the rotor – torsion shaft – hub – beam – payload configuration
+(``rotor_shaft_hub_beam``, Kural & Ozkaya).
+
+Used by :func:`flexsym.runtime.report.write_report`. Every number is computed here from the
+flexsym API (exact method, FEM, system modes, sweeps, and the symbolic rigid-beam / lumped-shaft
+variants); nothing published is typed in.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sympy as sp
+from scipy.optimize import brentq
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+import flexsym  # noqa: E402
+from flexsym.derive.components import build_system  # noqa: E402
+from flexsym.derive.config import load_config  # noqa: E402
+from flexsym.derive.discretize import lumped_model  # noqa: E402
+from flexsym.derive.exact import characteristic_function, derive_exact, lam  # noqa: E402
+from flexsym.derive.variational import hamilton  # noqa: E402
+
+from .report import _g, _rate, _table  # noqa: E402
+
+CFG = "rotor_shaft_hub_beam"
+TABLE1_MU = [0.1, 0.2, 0.4, 0.6, 0.8, 1, 2, 5, 10, 15, 20, 25]
+SWEEP_BASE = {"R_c": 1000.0, "R_d": 1000.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.001}
+SWEEP_VALUES = np.logspace(-2, 2, 40)
+SWEEP_OTHERS = [0.01, 0.1, 1.0, 10.0]
+SWEEP_K = 5
+
+
+class DrivelineCtx:
+    def __init__(self, config_name, out_dir, progress):
+        from pathlib import Path
+        self.config = config_name
+        self.out = Path(out_dir)
+        self.progress = progress
+        self.exact = flexsym.load(config_name, method="exact")
+        self.cfg = self.exact.config
+        self._rigid = None
+
+    def rigid_beam(self):
+        """(config, system, symbolic D(η)) of the rigid-beam variant (derived once)."""
+        if self._rigid is None:
+            c = load_config(self.config, {"rigid_beam": True})
+            s = build_system(c)
+            D = characteristic_function(derive_exact(hamilton(s), c.outputs))
+            self._rigid = (c, s, D)
+        return self._rigid
+
+
+def _roots(f, grid, count=None):
+    """Roots of f by sign changes on ``grid`` refined with brentq."""
+    v = f(grid)
+    idx = np.nonzero(np.sign(v[:-1]) != np.sign(v[1:]))[0]
+    out = []
+    for i in idx:
+        if not (np.isfinite(v[i]) and np.isfinite(v[i + 1])):
+            continue
+        r = brentq(f, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-13)
+        if abs(f(r)) > 1e-3 * max(abs(v[i]), abs(v[i + 1])):      # pole, not a root
+            continue
+        out.append(r)
+        if count is not None and len(out) == count:
+            break
+    return np.array(out)
+
+
+def _numeric_D(system, D, P):
+    expr = D.subs({system.symbols[k]: v for k, v in P.items()})
+    f = sp.lambdify(lam, expr, "numpy")
+    return lambda e: np.asarray(f(np.asarray(e, float)), float)
+
+
+# -- 1. Table 2 -----------------------------------------------------------------------------------
+def section_table2(c: DrivelineCtx):
+    k = 6
+    g = c.cfg.groups("table2")
+    p = c.exact.params(set_name="table2")
+    lam_ = c.exact.eigenvalues(k, p)
+    sb = math.sqrt(g["R_b"] / (3 * g["R_c"]))
+    eta = sb * lam_ ** 2
+    cr, sr, D = c.rigid_beam()
+    f = _numeric_D(sr, D, cr.scaling.to_physical(g))
+    top = max(1.2 * eta[-1], 1.0)
+    eta_rb = _roots(f, np.linspace(1e-4, top, 40001), k)
+    c.table2 = (lam_, eta, eta_rb)
+    s = "## 1. Table 2: eigenvalues of the full model (set `table2`)\n\n"
+    s += "Groups: " + ", ".join(f"{n} = {_g(v)}" for n, v in g.items()) + "\n\n"
+    s += f"√β = √(R_b / (3 R_c)) = {_g(sb)}\n\n"
+    rows = []
+    for i in range(k):
+        r = eta_rb[i] if i < len(eta_rb) else None
+        rows.append([str(i + 1), lam_[i], eta[i], r,
+                     (eta[i] - r) / r if r is not None and r != 0 else None])
+    s += _table(["i", "λ (6×6 exact)", "√β λ²", "rigid-beam η (closed-form 2×2 D)",
+                 "relative difference"], rows)
+    s += ("\nThe rigid-beam roots are the zeros of the toolchain's closed-form 2×2 determinant "
+          "of the rigid-beam variant, evaluated with the same groups (sign changes on a grid, "
+          "refined by brentq). With the stiff beam of this set the shaft wavenumber √β λ² of "
+          "the full model follows them.\n")
+    return s
+
+
+# -- 2. Table 1 -----------------------------------------------------------------------------------
+def section_table1(c: DrivelineCtx):
+    g = {"R_a": 1.0, "R_b": 1.0, "R_c": 1.0, "R_d": 1.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.0}
+    cr, sr, D = c.rigid_beam()
+    cfg_l = load_config(c.config, {"rigid_beam": True, "lumped_shaft": True})
+    sys_l = build_system(cfg_l)
+    M, K, _ = lumped_model(sys_l)
+    lumped_names = {s.name for s in sys_l.symbols.values()}
+    exact1, lumped = [], []
+    for mu in TABLE1_MU:
+        P = cr.scaling.to_physical(g)
+        P["rho_B"] = 3e-9                           # a very light rigid arm
+        P["J_H"] = 1.0 / mu - P["rho_B"] * P["A_B"] / 3.0   # disk J_D = J_s / μ, J_s = 1
+        P["J_R"] = 0.0                              # free shaft end
+        f = _numeric_D(sr, D, P)
+        r = _roots(f, np.linspace(0.05, 3.3, 400), 1)
+        if len(r) == 0:
+            r = _roots(f, np.linspace(0.05, 2 * np.pi, 2000), 1)
+        exact1.append(r[0] if len(r) else np.nan)
+        sub = {sys_l.symbols[k]: v for k, v in P.items() if k in lumped_names}
+        Mn = np.array(M.subs(sub), float)
+        Kn = np.array(K.subs(sub), float)
+        w2 = np.linalg.eigvals(np.linalg.solve(Mn, Kn))
+        w = math.sqrt(float(np.max(w2.real)))
+        lumped.append(w * P["L_s"] * math.sqrt(P["rho_s"] / P["G"]))
+    exact1, lumped = np.array(exact1), np.array(lumped)
+    err = (lumped - exact1) / exact1 * 100
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.semilogx(TABLE1_MU, exact1, "o-", label="distributed shaft (exact η₁)")
+    ax.semilogx(TABLE1_MU, lumped, "s--", label="lumped shaft (η̃)")
+    ax.set(xlabel="μ = J_s / J_D", ylabel="η", title="First torsional eigenvalue: lumped vs distributed")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(c.out / "table1_lumped.png", dpi=110)
+    plt.close(fig)
+    s = "## 2. Table 1: lumped vs distributed shaft\n\n![table1](table1_lumped.png)\n\n"
+    s += ("Free shaft end (J_R = 0) carrying a disk J_D at the hub (rigid beam with a very light "
+          "arm, ρ_B = 3·10⁻⁹); exact η₁ from the distributed shaft (zero of the rigid-beam 2×2 "
+          "determinant), η̃ = ω L_s √(ρ_s/G) from the lumped spring–inertia model "
+          "(`lumped_model`).\n\n")
+    s += _table(["μ = J_s/J_D", "exact η₁", "lumped η̃", "error %"],
+                [[mu, exact1[i], lumped[i], _g(err[i], 4)] for i, mu in enumerate(TABLE1_MU)])
+    return s
+
+
+# -- 3. sweeps ------------------------------------------------------------------------------------
+def section_sweeps(c: DrivelineCtx):
+    from .sweep import sweep
+    s = ("## 3. Eigenvalues vs R_a and R_b (R_c = R_d = 1000, r̄ = 0.001, R_e = R_f = 0)\n\n"
+         f"First {SWEEP_K} λ over {len(SWEEP_VALUES)} log-spaced points in [10⁻², 10²]; "
+         "sorted roots are the markers, the MAC-tracked branches the lines. The minimum MAC "
+         "between neighbouring points along each tracked branch is listed: a low value marks "
+         "curve veering (modes exchanging shape).\n\n")
+    mac_rows = []
+    for name, other in (("R_a", "R_b"), ("R_b", "R_a")):
+        fig, axs = plt.subplots(2, 2, figsize=(11, 8), sharex=True)
+        for ax, ov in zip(axs.ravel(), SWEEP_OTHERS):
+            c.progress(f"  sweep {name} with {other} = {ov:g}")
+            base = dict(SWEEP_BASE)
+            base[other] = float(ov)
+            base[name] = 1.0
+            res = sweep(c.cfg.source, name, SWEEP_VALUES, base, k=SWEEP_K, jobs=2,
+                        progress=False)
+            csv = f"sweep_{name}_{other}_{ov:g}.csv"
+            res.write_csv(c.out / csv)
+            for i in range(SWEEP_K):
+                line, = ax.loglog(res.values, res.tracked[:, i], "-", lw=1.2,
+                                  label=f"branch {i + 1}")
+                ax.loglog(res.values, res.sorted[:, i], ".", ms=3, color=line.get_color())
+            ax.set(title=f"{other} = {ov:g}", xlabel=name, ylabel="λ")
+            ax.grid(True, which="both", alpha=0.3)
+            mins = res.mac.min(axis=0)
+            where = res.values[np.argmin(res.mac, axis=0)]
+            mac_rows.append([f"{name} ({other} = {ov:g})", f"[{csv}]({csv})"]
+                            + [f"{mins[i]:.3f} @ {where[i]:.3g}" for i in range(SWEEP_K)])
+        axs[0, 0].legend(fontsize=8)
+        fig.suptitle(f"First {SWEEP_K} eigenvalues vs {name}")
+        fig.tight_layout()
+        png = f"sweep_{name}.png"
+        fig.savefig(c.out / png, dpi=110)
+        plt.close(fig)
+        s += f"![{name}]({png})\n\n"
+    s += "Minimum MAC along each tracked branch (value @ swept parameter):\n\n"
+    s += _table(["sweep", "CSV"] + [f"branch {i + 1}" for i in range(SWEEP_K)], mac_rows)
+    return s
+
+
+# -- 4. FEM cross-check ---------------------------------------------------------------------------
+def section_fem(c: DrivelineCtx):
+    k, ns = 6, [10, 20, 40]
+    s = ("## 4. FEM cross-check (n beam Hermite + n shaft linear elements)\n\n")
+    fems = {n: flexsym.load(c.config, "fem", n) for n in ns}
+    for set_name in ("figures", "lab"):
+        p = c.exact.params(set_name=set_name)
+        ex = c.exact.eigenvalues(k, p)
+        lf = {n: fems[n].eigenvalues(k, p) for n in ns}
+        err = {n: np.abs(lf[n] - ex) / ex for n in ns}
+        s += f"### set `{set_name}`\n\n"
+        rows = [[f"λ{i + 1}", ex[i]] + [lf[n][i] for n in ns] + [_g(err[n][i], 3) for n in ns]
+                + [_g(_rate(ns, [err[n][i] for n in ns]), 3)] for i in range(k)]
+        s += _table(["mode", "exact"] + [f"FEM n={n}" for n in ns]
+                    + [f"rel. err n={n}" for n in ns] + ["observed rate"], rows)
+        problems = c.exact.verify_root_count(ex, p, elements=40)
+        s += ("\n`verify_root_count(roots, p, elements=40)`: "
+              + ("[] — the FEM finds no root the exact search missed.\n\n" if not problems else
+                 "; ".join(str(x) for x in problems) + "\n\n"))
+    s += ("Observed rate: slope of log relative error vs log n (points with error > 1e-12).\n")
+    return s
+
+
+# -- 5. mode shapes -------------------------------------------------------------------------------
+def section_modes(c: DrivelineCtx):
+    nflex = 4
+    sm = flexsym.load(c.config, "system_modes", nflex + 1)
+    p = sm.params(set_name="figures")
+    modes = [m for m in sm.mode_shapes(nflex + 1, p) if m.lam > 0][:nflex]
+    xi = np.linspace(0.0, 1.0, 201)
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
+    rows = []
+    for i, md in enumerate(modes):
+        phi = sm.shape(md, xi, p, field="phi")
+        y = sm.shape(md, xi, p)
+        axs[0].plot(xi, phi, label=f"mode {i + 1}: λ = {md.lam:.4g}")
+        axs[1].plot(xi, y, label=f"mode {i + 1}: λ = {md.lam:.4g}")
+        rows.append([str(i + 1), md.lam, md.omega, phi[0], phi[-1], y[-1]])
+    axs[0].set(title="shaft twist φ", xlabel="x / L_s", ylabel="φ")
+    axs[1].set(title="beam inertial displacement y", xlabel="x / L_B", ylabel="y")
+    for a in axs:
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(c.out / "mode_shapes.png", dpi=110)
+    plt.close(fig)
+    s = ("## 5. Mode shapes (set `figures`, first 4 flexible modes, unit modal mass)\n\n"
+         "![modes](mode_shapes.png)\n\n")
+    s += _table(["mode", "λ", "ω", "φ(0) (rotor)", "φ(L_s) (hub)", "y(L_B) (tip)"], rows)
+    return s
+
+
+DRIVELINE_SECTIONS = [("Table 2", section_table2), ("Table 1", section_table1),
+                      ("eigenvalue sweeps", section_sweeps), ("FEM cross-check", section_fem),
+                      ("mode shapes", section_modes)]

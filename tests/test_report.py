@@ -1,0 +1,68 @@
+"""Markdown + PNG reports (runtime/report.py, runtime/report_driveline.py)."""
+import re
+
+import pytest
+
+from flexsym.derive.config import ConfigError
+from flexsym.runtime import report
+from flexsym.runtime.report import write_report
+
+
+@pytest.fixture(scope="module")
+def driveline_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep_driveline")
+    path = write_report("rotor_shaft_hub_beam", out, progress=lambda msg: None)
+    return out, path.read_text()
+
+
+def test_driveline_report_sections_and_plots(driveline_report):
+    out, md = driveline_report
+    for heading in ("## 1. Table 2", "## 2. Table 1", "## 3. Eigenvalues vs R_a and R_b",
+                    "## 4. FEM cross-check", "## 5. Mode shapes"):
+        assert heading in md
+    assert "Section failed" not in md and "Traceback" not in md
+    pngs = re.findall(r"!\[[^\]]*\]\(([^)]+\.png)\)", md)
+    assert {"table1_lumped.png", "sweep_R_a.png", "sweep_R_b.png", "mode_shapes.png"} <= set(pngs)
+    for png in pngs:
+        assert (out / png).stat().st_size > 1000
+    assert len(list(out.glob("sweep_*.csv"))) == 8
+    assert md.count("verify_root_count(roots, p, elements=40)`: []") == 2
+
+
+def test_driveline_report_numbers(driveline_report):
+    """The report computes these; the published values appear only here, as expectations."""
+    _, md = driveline_report
+    t2 = md.split("## 1.")[1].split("## 2.")[0]
+    rows = [r.split("|")[1:-1] for r in t2.splitlines() if re.match(r"\| [1-6] \|", r)]
+    lam = [float(r[1]) for r in rows]
+    assert lam == pytest.approx([0.0278, 0.4148, 0.5866, 0.7185, 0.8296, 0.9276], abs=6e-5)
+    assert [float(r[3]) for r in rows] == pytest.approx(
+        [0.0141, 3.1417, 6.2832, 9.4248, 12.5664, 15.7080], abs=2e-4)
+    assert "√β = √(R_b / (3 R_c)) = 18.2574" in t2
+    t1 = md.split("## 2.")[1].split("## 3.")[0]
+    got = {float(r.split("|")[1]): (float(r.split("|")[2]), float(r.split("|")[3]))
+           for r in t1.splitlines() if re.match(r"\| [0-9.]+ \| [0-9]", r)}
+    for mu, exact1, lumped in ((0.1, 1.632, 1.049), (1, 2.029, 1.414), (25, 3.021, 5.099)):
+        assert got[mu] == pytest.approx((exact1, lumped), abs=6e-4)
+
+
+def test_unknown_config_raises_config_error(tmp_path):
+    with pytest.raises(ConfigError, match="no report sections"):
+        write_report("no_such_configuration", tmp_path, progress=lambda msg: None)
+
+
+def test_failing_section_still_writes_report(tmp_path, monkeypatch):
+    def ok(c):
+        return "## fine\n\nall good\n"
+
+    def bad(c):
+        raise ValueError("boom\nsecond line")
+
+    monkeypatch.setattr(report, "report_sections", lambda: {"dummy": [("ok", ok), ("bad", bad)]})
+    monkeypatch.setattr(report, "_contexts", lambda: {"dummy": lambda *a: object()})
+    with pytest.raises(RuntimeError, match=r"report: 1 section\(s\) failed: bad"):
+        write_report("dummy", tmp_path, progress=lambda msg: None)
+    md = (tmp_path / "report.md").read_text()
+    assert "all good" in md
+    assert "**Section failed:** `ValueError: boom`" in md
+    assert "Traceback" not in md and "second line" not in md
