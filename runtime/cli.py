@@ -320,7 +320,11 @@ def cmd_report(args):
     from .report import write_report
     cfg = load_config(args.config)
     out = args.out or f"report/{cfg.name}"
-    path = write_report(cfg.name, out, progress=_progress)
+    try:
+        path = write_report(cfg.name, out, progress=_progress)
+    except RuntimeError as exc:      # sections failed; the report was still written
+        print(f"flexsym: {exc}", file=sys.stderr)
+        return 1
     print(f"report written to {path}")
 
 

@@ -147,11 +147,19 @@ def track(name, values, results, k):
 
 def grid_sweep(model, name_a, values_a, name_b, values_b, base: dict, k=5):
     """λ₁..λ_k on a 2-D grid (compiled root finder, no tracking): array (len_a, len_b, k)."""
-    P = []
-    for va in values_a:
-        for vb in values_b:
-            over = dict(base)
-            over[name_a], over[name_b] = va, vb
-            P.append(model.params(over))
-    roots = model.eigenvalues_batch(np.array(P), k)
+    def p_of(va, vb):
+        return model.params({**base, name_a: va, name_b: vb})
+
+    # Separable case (each physical parameter depends on one of the two): O(na + nb) calls.
+    pa = np.array([p_of(va, values_b[0]) for va in values_a])
+    pb = np.array([p_of(values_a[0], vb) for vb in values_b])
+    by_a = np.any(pa != pa[0], axis=0)
+    by_b = np.any(pb != pb[0], axis=0)
+    if not np.any(by_a & by_b):
+        P = np.broadcast_to(pa[:, None, :], (len(values_a), len(values_b), pa.shape[1])).copy()
+        P[:, :, by_b] = pb[None, :, by_b]
+        P = P.reshape(-1, pa.shape[1])
+    else:
+        P = np.array([p_of(va, vb) for va in values_a for vb in values_b])
+    roots = model.eigenvalues_batch(P, k)
     return roots.reshape(len(values_a), len(values_b), k)
