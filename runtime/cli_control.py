@@ -118,7 +118,9 @@ def _plot(path, P, series, title):
     tr = series[0][1]
     axes[0].plot(tr.t, P.y_ref[P.outputs.index(P.tip or P.hub)] * tr.r, "k:", lw=0.8, label="reference")
     axes[1].plot(tr.t, tr.r, "k:", lw=0.8)
-    for ax, lab in zip(axes, [f"{P.tip or P.hub} [in]", f"{P.hub} [rad]", "torque [lbf·in]"]):
+    tu, lu = C.units(P.model.config)
+    for ax, lab in zip(axes, [f"{P.tip or P.hub} [{lu if P.tip else 'rad'}]", f"{P.hub} [rad]",
+                              f"torque [{tu}]"]):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
@@ -164,7 +166,7 @@ def _print_summary(s):
     if "continuous_poles" in s:
         sp = np.array([complex(*v) for v in s["continuous_poles"]])
         print(f"analog loop (before Tustin): max Re(s) = {sp.real.max():.4f} 1/s")
-    print(f"tip ISE {s['ise_tip']:.6g} in²·s, peak torque {s['u_peak']:.6g}, "
+    print(f"tip ISE {s['ise_tip']:.6g} (length²·s), peak torque {s['u_peak']:.6g}, "
           f"saturated {100 * s['saturated_fraction']:.1f} % of samples")
 
 

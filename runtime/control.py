@@ -115,23 +115,47 @@ def make_plant(model, params=None, zeta=0.01) -> Plant:
         raise ConfigError(f"{model.config.name} has no hub_angle output: controllers need one")
     hub = hubs[0]
     ih = model.outputs.index(hub)
-    # rigid rotation: the null space of A (position part of the rigid mode), hub angle = 1
-    _u, s, vt = np.linalg.svd(A)
-    null = vt[s < 1e-9 * s[0]]
-    if null.shape[0] != 1:
-        raise ConfigError(f"expected one rigid-body mode, found {null.shape[0]}")
-    x_ref = null[0] / (C[ih] @ null[0])
+    # x = (q, q'): the stiffness block S = A[n:, :n] (= -M⁻¹K) has the rigid rotation as its
+    # null vector and -ω² as its other eigenvalues
+    n = A.shape[0] // 2
+    S = A[n:, :n]
+    w2, V = np.linalg.eig(-S)
+    order = np.argsort(np.abs(w2))
+    w2, V = w2[order], V[:, order]
+    if len(w2) < 2 or abs(w2[0]) > 1e-8 * abs(w2[1]):
+        raise ConfigError(f"{model.config.name}: controllers need exactly one rigid-body mode "
+                          f"(smallest stiffness eigenvalues {abs(w2[0]):.3g}, "
+                          f"{abs(w2[1]) if len(w2) > 1 else 0:.3g})")
+    q = np.real(V[:, 0])
+    x_ref = np.r_[q, np.zeros(n)]
+    if abs(C[ih] @ x_ref) < 1e-12 * np.max(np.abs(C[ih])) * np.max(np.abs(q)):
+        raise ConfigError(f"{model.config.name}: the rigid mode does not move output {hub!r}")
+    x_ref = x_ref / (C[ih] @ x_ref)
     x_ref[np.abs(x_ref) < 1e-14 * np.max(np.abs(x_ref))] = 0.0
     y_ref = C @ x_ref
-    # rigid inertia from the low-frequency asymptote of θ/u, first flexible frequency from A
-    ev = np.linalg.eigvals(A)
-    flex = np.sort(np.abs(ev[np.abs(ev) > 1e-6 * np.max(np.abs(ev))]))
-    omega1 = float(flex[0])
+    omega1 = float(np.sqrt(abs(w2[1].real)))
+    # rigid inertia from the low-frequency asymptote of θ/u
     s0 = 1j * omega1 * 1e-4
     g = (C[ih] @ np.linalg.solve(s0 * np.eye(len(A)) - A, B[:, 0])).item()
     inertia = float(1.0 / (g * s0 ** 2).real)
     return Plant(model, p, zeta, A, B, C, list(model.outputs), x_ref, y_ref, hub,
                  tips[0] if tips else None, inertia, omega1)
+
+
+def units(config, set_name=None):
+    """(torque, length) unit names of a configuration, from its parameter units (the given
+    set's, else any set's: a dimensionless default set may sit next to a physical one)."""
+    sets = [set_name] if set_name else [config.default_set] + sorted(config.parameter_sets)
+    text = ""
+    for name in sets:
+        text = " ".join(config.units(name).values())
+        if "lbf" in text or "kg" in text or "Pa" in text:
+            break
+    if "lbf" in text:
+        return "lbf*in", "in"
+    if "kg" in text or "Pa" in text:
+        return "N*m", "m"
+    return "torque units", "length units"
 
 
 # -- controller definitions -------------------------------------------------------------------
@@ -148,6 +172,7 @@ class Controller:
     options: dict = field(default_factory=dict)   # fixed numbers (filters, LQG weights)
     tune: list = field(default_factory=list)      # gains the tuner varies (empty: all)
     description: str = ""
+    preset: bool = False                          # built-in: plant-derived gains and limit
 
     def with_gains(self, gains):
         return replace(self, gains={**self.gains, **{k: float(v) for k, v in gains.items()}})
@@ -230,7 +255,7 @@ def load_controller(spec: str | Controller | dict, overrides: dict | None = None
         data = {"kind": spec, "name": spec}
         if spec == "pid":
             data["anti_windup"] = "clamping"
-        ctrl = controller_from_dict(data)
+        ctrl = replace(controller_from_dict(data), preset=True)
     else:
         path = Path(spec)
         if path.suffix != ".toml" and not path.exists():
@@ -398,6 +423,25 @@ def _weights_lqg(opts, plant, outs, A):
     return Q, np.array([[opts["r"]]]), RN
 
 
+def kleinman_numeric(A, B, Q, r, K0, discrete=True, iterations=100, tol=1e-13):
+    """Newton–Kleinman with scipy's Lyapunov solvers (O(n³) per step), to convergence."""
+    K = np.asarray(K0, float)
+    for _ in range(iterations):
+        Acl = A - B @ K
+        rhs = Q + r * K.T @ K
+        if discrete:
+            P = sla.solve_discrete_lyapunov(Acl.T, rhs)
+            Kn = (B.T @ P @ A) / (r + (B.T @ P @ B).item())
+        else:
+            P = sla.solve_continuous_lyapunov(Acl.T, -rhs)
+            Kn = (B.T @ P) / r
+        done = np.max(np.abs(Kn - K)) <= tol * np.max(np.abs(Kn))
+        K = Kn
+        if done:
+            break
+    return K
+
+
 def kleinman(A, B, Q, r, K0, iterations, discrete=True):
     """LQR gain by Newton–Kleinman iteration from a stabilizing K0 (CasADi, differentiable):
     P from the Lyapunov equation of A - B K (Kronecker form), then K = (r + BᵀPB)⁻¹BᵀPA
@@ -444,8 +488,7 @@ def design_lqg(ctrl, plant, outs, opts):
         g0, _ = defaults(ctrl, plant)
         Q0, R0, _ = _weights_lqg({**opts, **g0}, plant, outs, plant.A)
         K0 = np.asarray(lqr(A, B, Q0, R0)[0], float)
-        K = np.asarray(kleinman(ca.DM(A), ca.DM(B), ca.DM(Q), float(R[0, 0]), ca.DM(K0), 60,
-                                disc), float)
+        K = kleinman_numeric(A, B, Q, float(R[0, 0]), K0, disc)
         if not np.all(np.isfinite(K)) or (np.max(np.abs(np.linalg.eigvals(A - B @ K))) >= 1
                                           if disc else np.linalg.eigvals(A - B @ K).real.max() >= 0):
             raise ConfigError("lqg: the LQR Riccati equation has no stabilizing solution for "
@@ -485,15 +528,29 @@ class Design:
         # LQR weights are defined up to a common factor (cQ, cr give the same K): r stays fixed
         self.tunable = list(ctrl.tune) or [k for k in self.gain_names
                                           if not (ctrl.kind == "lqg" and k == "r")]
-        sym = ca.MX if (ctrl.kind == "lqg" and not self.direct_k) else ca.SX
-        g = sym.sym("g", len(self.gain_names))
-        mats = self._matrices({k: g[i] for i, k in enumerate(self.gain_names)})
-        self.function = ca.Function("controller", [g], list(mats),
-                                    ["g"], ["Ac", "Bc", "Cc", "Dc", "Baw"])
+        self._function = None
         self.int_mask = self._int_mask()
+        if ctrl.preset and ctrl.kind != "lqg" and not ctrl.gains:
+            self._stable_bandwidth()
+        if ctrl.preset and math.isinf(ctrl.u_max):
+            self.ctrl = replace(ctrl, u_max=10.0 * plant.inertia)
+
+    def _stable_bandwidth(self):
+        """Preset PD/PID gains: back the bandwidth off (ωc → ωc/2, ...) until the sampled loop
+        is stable (a sensor non-collocated with the torque, e.g. through a shaft, needs it)."""
+        base = dict(self.gains)
+        power = {"kp": 2, "kd": 1, "ki": 3, "kt": 2, "ktd": 1}
+        for k in range(8):
+            f = 0.5 ** k
+            g = {n: v * f ** power[n] for n, v in base.items()}
+            if closed_loop(self.plant, self.realize(g)).stable:
+                self.gains = g
+                return
+        raise ConfigError(f"preset {self.ctrl.name}: no stable bandwidth down to ω1/{4 * 2 ** 7} "
+                          f"on {self.plant.model.config.name}; give gains in a controller file")
 
     # continuous or discrete matrices (casadi), discretized (Tustin) when continuous
-    def _matrices(self, g, analog=False):
+    def _matrices(self, g, analog=False, K=None):
         """Discrete (Ac, Bc, Cc, Dc, Baw); ``analog``: the continuous design before Tustin."""
         c, o, P = self.ctrl, self.options, self.plant
         ts = c.sample_time
@@ -554,7 +611,9 @@ class Design:
             Ac, Bc, Cc, Dcm, Bawm = A, B, C, D, Bw
         else:  # lqg: xh' = A xh + B u + L (y - C xh), u = -K xh + K x_ref r
             Am, Bm, Cy, L = (ca.DM(v) for v in (self.Am, self.Bm, self.Cy, self.L))
-            if self.direct_k:
+            if K is not None:
+                pass
+            elif self.direct_k:
                 K = ca.horzcat(*[g[f"K{i + 1}"] for i in range(len(self.gain_names))])
             else:
                 Q = sum(g[k] * ca.DM(self.Qparts[k]) for k in ("q_theta", "q_tip", "q_rate")) \
@@ -574,8 +633,20 @@ class Design:
             return tustin(Ac, ca.horzcat(Bc, Bawm), Cc, ca.horzcat(Dcm, T.zeros(1, 1)), ts)
         return Ac, Bc, Cc, Dcm, Bawm
 
+    @property
+    def function(self) -> ca.Function:
+        """g -> (Ac, Bc, Cc, Dc, Baw), symbolic in the gains (built on first use: for LQG weights
+        it contains the Kronecker-form Newton–Kleinman iteration, O(n⁶) in the plant order)."""
+        if self._function is None:
+            sym = ca.MX if (self.ctrl.kind == "lqg" and not self.direct_k) else ca.SX
+            g = sym.sym("g", len(self.gain_names))
+            mats = self._matrices({k: g[i] for i, k in enumerate(self.gain_names)})
+            self._function = ca.Function("controller", [g], list(mats),
+                                         ["g"], ["Ac", "Bc", "Cc", "Dc", "Baw"])
+        return self._function
+
     def _int_mask(self):
-        n = int(self.function.size1_out(0))
+        n = self.plant.nx if self.ctrl.kind == "lqg" else int(self.function.size1_out(0))
         mask = np.zeros(n, bool)
         if self.ctrl.kind == "pid" and self.ctrl.anti_windup == "clamping":
             mask[n - 1] = True
@@ -598,14 +669,31 @@ class Design:
             raise ConfigError(f"controller {self.ctrl.name} is discrete-time")
         g = {**self.gains, **(gains or {})}
         gs = {k: float(g[k]) for k in self.gain_names}
-        mats = self._matrices(gs, analog=True)
+        K = ca.DM(self.lqr_gain(g)) if self.ctrl.kind == "lqg" else None
+        mats = self._matrices(gs, analog=True, K=K)
         return tuple(np.asarray(ca.evalf(m) if isinstance(m, (ca.SX, ca.MX)) else ca.DM(m), float)
                      for m in mats[:4])
 
+    def lqr_gain(self, gains=None):
+        """Numeric state-feedback row K of an LQG design at the given weights (or K1..Kn)."""
+        g = {**self.gains, **(gains or {})}
+        if self.direct_k:
+            return np.array([[g[f"K{i + 1}"] for i in range(len(self.gain_names))]])
+        if all(g[k] == self.gains[k] for k in self.gain_names):
+            return self.K0
+        K, *_ = design_lqg(self.ctrl, self.plant, self.outputs, {**self.options, **g})
+        return K
+
     def realize(self, gains=None) -> Realization:
         g = {**self.gains, **(gains or {})}
-        vec = np.array([g[k] for k in self.gain_names], float)
-        Ac, Bc, Cc, Dc, Baw = (np.asarray(ca.DM(m).full(), float) for m in self.function(vec))
+        if self.ctrl.kind == "lqg":   # numerically (dlqr / dlqe), not through the Kleinman graph
+            K = ca.DM(self.lqr_gain(g))
+            mats = self._matrices({f"K{i + 1}": K[i] for i in range(K.shape[1])}, K=K)
+        else:
+            vec = np.array([g[k] for k in self.gain_names], float)
+            mats = self.function(vec)
+        Ac, Bc, Cc, Dc, Baw = (np.asarray(ca.evalf(m) if isinstance(m, (ca.SX, ca.MX))
+                                          else ca.DM(m), float) for m in mats)
         if Baw.shape[1] != 1:
             Baw = Baw[:, :1]
         aw = self.ctrl.anti_windup

@@ -22,7 +22,7 @@ from ..templates import render
 from . import control as C
 
 TOL = 1e-10
-UNITS = {"hub_angle": "rad", "tip_position": "in"}
+ANGLES = {"hub_angle", "rotor_angle"}
 
 
 def _num(v) -> str:
@@ -68,15 +68,17 @@ def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplit
     if progress:
         progress(f"reference trajectory: {steps} samples")
     traj = reference_trajectory(P, real, steps, amplitude, profile)
+    torque_u, length_u = C.units(cfg)
     outs = [{"name": o, "kind": cfg.outputs[o]["kind"],
-             "unit": UNITS.get(cfg.outputs[o]["kind"], "?")} for o in real.inputs[1:]]
+             "unit": "rad" if cfg.outputs[o]["kind"] in ANGLES else length_u}
+            for o in real.inputs[1:]]
     saturated = math.isfinite(real.u_max)
     coords = ", ".join(["theta"] + [f"q{i}" for i in range(1, P.nx // 2)])
     ctx = dict(
         prefix=prefix, guard=prefix.upper(), name=real.name, kind=real.kind, config=cfg.name,
         model=f"{P.model.method}, n = {P.model.n}", description=design.ctrl.description,
-        units_doc="inch, lbf, second (torque lbf*in, angles rad, tip position in)",
-        torque_unit="lbf*in", outputs=outs, nx=real.nx, ny=len(outs), ts=_num(real.ts),
+        units_doc=f"torque {torque_u}, angles rad, positions {length_u}, time s",
+        torque_unit=torque_u, outputs=outs, nx=real.nx, ny=len(outs), ts=_num(real.ts),
         saturated=saturated, u_max=_num(real.u_max) if saturated else "",
         anti_windup=real.anti_windup if real.kind == "pid" else
         ("observer fed the saturated torque" if real.kind == "lqg" else "none"),

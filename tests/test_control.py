@@ -125,11 +125,13 @@ def test_kleinman_tracks_riccati(plant):
     """The differentiable LQR (Newton–Kleinman from the nominal K) equals dlqr at new weights."""
     d = C.design("lqg", plant)
     w = {**d.gains, "q_theta": 30 * d.gains["q_theta"], "r": 0.1 * d.gains["r"]}
-    real = d.realize(w)
+    real = d.realize(w)                      # numeric: dlqr at the new weights
+    Cc_sym = np.asarray(d.function(np.array([w[k] for k in d.gain_names]))[2]).ravel()
     Q, R, _ = C._weights_lqg({**d.options, **w}, plant, d.outputs, plant.A)
     K, _, _ = control.dlqr(*plant.discrete(real.ts), Q, R)
-    np.testing.assert_allclose(-real.Cc, np.asarray(K).ravel(), rtol=1e-7,
-                               atol=1e-9 * abs(K).max())
+    for got in (-real.Cc, -Cc_sym):
+        np.testing.assert_allclose(got, np.asarray(K).ravel(), rtol=1e-7,
+                                   atol=1e-9 * abs(K).max())
 
 
 def test_lqr_fallback_when_riccati_solver_fails(plant, monkeypatch):
@@ -315,3 +317,24 @@ def test_cli_closed_loop_json(capsys):
                  "--horizon", "0.3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["stable"] and out["u_peak"] <= 5.0 and out["saturated_fraction"] > 0
+
+
+@pytest.mark.parametrize("name", sorted(C.PRESETS))
+def test_presets_on_a_second_configuration(name):
+    """Nothing hub_beam-specific: rotor torque through a torsion shaft (hub angle measured
+    non-collocated), SI units, FEM plant. Presets back off their bandwidth until stable."""
+    from flexsym.derive.config import find_config
+    try:
+        find_config("rotor_shaft_hub_beam")
+    except ConfigError:
+        pytest.skip("configuration rotor_shaft_hub_beam not present")
+    m = flexsym.load("rotor_shaft_hub_beam", "fem")
+    P = C.make_plant(m, m.params(set_name="lab"), zeta=0.01)
+    assert P.inertia > 0 and P.y_ref[P.outputs.index(P.hub)] == 1.0
+    assert C.units(m.config) == ("N*m", "m")
+    real = C.design(name, P).realize()
+    assert C.closed_loop(P, real).stable
+    assert real.u_max == pytest.approx(10 * P.inertia)
+    _t, r = C.slew(0.5, 0.5, 0.5, real.ts)
+    tr = C.simulate_discrete(P, real, r)
+    assert np.max(np.abs(tr.u)) <= real.u_max
