@@ -229,6 +229,7 @@ def cmd_tune(args):
            "objective_final": res.objective_final, "iterations": res.iterations,
            "closed_loop_poles": poles, "gains_initial": res.gains_initial,
            "status": res.status, "success": res.success, "evaluations": res.evaluations,
+           "initial_violation": res.violation_initial,
            "wall_time": res.wall_time, "objective": args.objective,
            "robust_plants": ["nominal"] + [n for n, _ in extra], "checks": res.checks,
            "margins": C.margins(P, real), "margins_initial": C.margins(P, real0),
@@ -254,6 +255,10 @@ def cmd_tune(args):
               f"{res.evaluations['n_call_nlp_f']} objective, {res.evaluations['n_call_nlp_grad_f']}"
               f" gradient evaluations)")
         print(f"objective {args.objective}: {res.objective_initial:.6g} -> {res.objective_final:.6g}")
+        bad = {k: v for k, v in res.violation_initial.items() if v > 1e-9}
+        if bad:
+            print("  (the initial gains violate the constraints: " + ", ".join(
+                f"{k} by {v:.3g}" for k, v in bad.items()) + "; the objective may rise)")
         for k in res.gains:
             print(f"  {k:>10} {res.gains_initial[k]:>14.6g} -> {res.gains[k]:.6g}")
         for name, ch in zip(out["robust_plants"], res.checks):

@@ -78,6 +78,7 @@ class TuneResult:
     realization: C.Realization
     closed_loop_poles: list          # nominal plant, z-plane
     checks: list = field(default_factory=list)   # per plant: stable, rho, damping, u_peak
+    violation_initial: dict = field(default_factory=dict)   # max violation by constraint kind
 
 
 class TuneProblem:
@@ -176,6 +177,7 @@ class TuneProblem:
         self.J = ca.Function("J", [z], [J])
         g = ca.vertcat(*[c for _, c in cons]) if cons else ca.MX(0, 1)
         self.lbg, self.ubg = [], []
+        self.kinds = [("torque" if k == "u" else "stability", c.shape[0]) for k, c in cons]
         for kind, c in cons:
             n = c.shape[0]
             if kind == "u":
@@ -205,6 +207,7 @@ class TuneProblem:
             extra.append(cb(z))
         self.g_expr = ca.vertcat(self.g_expr, *extra)
         n = sum(e.shape[0] for e in extra)
+        self.kinds.append(("damping", n))
         self.lbg += [self.min_damping] * n
         self.ubg += [np.inf] * n
         self.G = ca.Function("g", [z], [self.g_expr])
@@ -212,6 +215,18 @@ class TuneProblem:
     # -- evaluation helpers (shared with the derivative-free comparison) -----------------------
     def objective(self, z):
         return float(self.J(z))
+
+    def violations(self, z):
+        """Largest violation per constraint kind at z (0 when satisfied)."""
+        gv = np.asarray(self.G(z)).ravel()
+        lb, ub = np.asarray(self.lbg), np.asarray(self.ubg)
+        viol = np.maximum(gv - ub, 0) + np.maximum(lb - gv, 0)
+        viol = np.where(np.isfinite(viol), viol, np.inf)
+        out, i = {}, 0
+        for kind, n in self.kinds:
+            out[kind] = max(out.get(kind, 0.0), float(np.max(viol[i:i + n])) if n else 0.0)
+            i += n
+        return out
 
     def penalized(self, z, weight=1e4):
         """Objective + quadratic penalty on constraint violations (for Nelder–Mead)."""
@@ -376,5 +391,6 @@ def tune(design: C.Design, plants=None, objective="ise_tip", slew: Slew | None =
     res = TuneResult(gains, prob.gains_of(prob.z0), J0, Jf, int(st.get("iter_count", 0)),
                      str(st.get("return_status")), bool(st.get("success")), ev, wall, real,
                      [[float(p.real), float(p.imag)] for p in cl0.poles], checks)
+    res.violation_initial = prob.violations(prob.z0)
     res.problem = prob
     return res

@@ -238,6 +238,7 @@ def test_tuning_decreases_objective(plant):
     d = C.design("pd_tip_slew", plant, {"sample_time": 0.002})
     res = T.tune(d, [plant], "ise_tip", T.Slew(0.5, 0.3, 0.8), min_damping=0.05, max_iter=60)
     assert res.success, res.status
+    assert max(res.violation_initial.values()) == 0.0          # a feasible start
     assert res.objective_final < 0.85 * res.objective_initial
     ch = res.checks[0]
     assert ch["stable"] and ch["u_peak"] <= 20.0 * (1 + 1e-6)
@@ -255,6 +256,10 @@ def test_robust_tuning_two_plants(plant):
     res = T.tune(d, [plant, heavy], "ise_tip", T.Slew(0.5, 0.3, 0.8), max_iter=40)
     assert res.success and all(c["stable"] for c in res.checks)
     assert all(c["u_peak"] <= 20.0 * (1 + 1e-6) for c in res.checks)
+    # preset gains (ωc = ω1/4) ask 0.5 kp ≈ 125 lbf·in on a step: the limit is violated
+    pre = T.TuneProblem(C.design("pd", plant, {"u_max": 20.0, "sample_time": 0.002}), [plant],
+                        {"ise_tip": 1.0}, T.Slew(0.5, 0.3, 0.3, "step"))
+    assert pre.violations(pre.z0)["torque"] == pytest.approx(0.5 * pre.design.gains["kp"] - 20)
     assert res.objective_final < res.objective_initial
 
 
