@@ -105,7 +105,10 @@ class Plant:
 
 def make_plant(model, params=None, zeta=0.01) -> Plant:
     p = model.params(params)
-    A, B, C, _D = model.state_space(p, zeta=zeta)
+    try:
+        A, B, C, _D = model.state_space(p, zeta=zeta)
+    except ValueError as exc:   # e.g. a method the configuration does not derive
+        raise ConfigError(f"{model.config.name} ({model.method}): {exc}") from None
     if B.shape[1] != 1:
         raise ConfigError("controllers need exactly one torque input")
     kinds = {o: model.config.outputs[o]["kind"] for o in model.outputs}
