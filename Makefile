@@ -40,6 +40,9 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_eig.py
 	$(BIN)/python bench/bench_sim.py
 	$(BIN)/python bench/bench_generate.py
+	$(BIN)/python bench/bench_sweep.py
+	$(BIN)/python bench/bench_tune.py
+	$(BIN)/python bench/bench_controller_c.py
 
 clean:
 	rm -rf $(VENV) report build .pytest_cache

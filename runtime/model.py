@@ -53,6 +53,9 @@ class Model:
         default_n = {"assumed_modes": self.dims["modes"], "fem": self.dims["elements"],
                      "system_modes": self.dims["system_modes"], "exact": 0}[method]
         self.n = int(n) if n is not None else default_n
+        if method == "assumed_modes" and not self.dims.get("has_assumed_modes", True):
+            raise ConfigError(f"{self.config.name}: assumed modes are derived for a hub and one "
+                              "beam only; use fem or system_modes")
         if method == "assumed_modes" and not 1 <= self.n <= self.dims["max_modes"]:
             raise ConfigError(f"assumed_modes: --modes must be 1..{self.dims['max_modes']}")
         if method in ("fem", "system_modes") and self.n < 1:

@@ -27,10 +27,15 @@ MANIFEST = GENERATED_DIR / "manifest.json"
 VERSION = "0.1.0"
 
 
+# The templates that render generated/ (the controller export has its own templates and is
+# not part of generated/, so editing those must not mark generated/ stale).
+MODEL_TEMPLATES = ("*.j2", "c/*.j2", "__init__.py", "codegen.py")
+
+
 def source_files() -> list[Path]:
     files = sorted((PACKAGE_ROOT / "derive").glob("*.py"))
-    files += sorted(p for p in TEMPLATE_DIR.rglob("*") if p.is_file() and
-                    (p.suffix in (".j2", ".py")) and "__pycache__" not in p.parts)
+    for pattern in MODEL_TEMPLATES:
+        files += sorted(TEMPLATE_DIR.glob(pattern))
     return files
 
 
