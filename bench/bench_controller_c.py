@@ -40,7 +40,7 @@ int main(int argc, char **argv)
 {
     long n = argc > 1 ? atol(argv[1]) : 10000000L, k;
     PREFIX_state s;
-    double y[UPREFIX_NY] = {0.0};
+    PREFIX_real y[UPREFIX_NY] = {0};
     volatile double sink = 0.0;
     double t0, t1, best = 1e30;
     int rep;
@@ -48,8 +48,8 @@ int main(int argc, char **argv)
         PREFIX_init(&s);
         t0 = now();
         for (k = 0; k < n; ++k) {
-            double u;
-            y[0] = 1e-3 * (double)(k & 1023);
+            PREFIX_real u;
+            y[0] = (PREFIX_real)(1e-3 * (double)(k & 1023));
             u = PREFIX_step(&s, 0.5, y);
             sink += u;
             if ((k & 4095) == 0) {
@@ -75,29 +75,31 @@ def main(argv=None):
     d = C.design("lqg", plant, {"u_max": 20.0})
     real = d.realize()
     cc = shutil.which("gcc") or shutil.which("cc")
+    times, arm = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
-        res = E.export(d, tmp, prefix="bq", plant=False, steps=50)
-        src = Path(tmp) / "bench.c"
-        src.write_text(BENCH_C.replace("UPREFIX", "BQ").replace("PREFIX", "bq"))
-        times = {}
-        for flags in (["-O2"], ["-O3", "-march=native"]):
-            exe = Path(tmp) / ("bench" + "".join(flags).replace("=", "_"))
-            subprocess.run([cc, "-std=c99", *flags, "-o", str(exe), str(src),
-                            str(Path(tmp) / "bq_controller.c"), "-lm"], check=True)
-            out = subprocess.run([str(exe), str(a.steps)], capture_output=True, text=True)
-            times[" ".join(flags)] = float(out.stdout.split()[0])
-            print(f"[bench] C {' '.join(flags)}: {times[' '.join(flags)] * 1e9:.1f} ns/step",
-                  file=sys.stderr)
-        arm = None
-        if shutil.which("arm-none-eabi-gcc"):
-            obj = Path(tmp) / "arm.o"
-            subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mcpu=cortex-m4", "-mthumb",
-                            "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-O2", "-c", "-o", str(obj),
-                            str(Path(tmp) / "bq_controller.c")], check=True)
-            line = subprocess.run(["arm-none-eabi-size", str(obj)], capture_output=True,
-                                  text=True).stdout.splitlines()[1].split()
-            arm = tuple(int(v) for v in line[:3])
-        del res
+        for prec, pre in (("double", "bq"), ("single", "bqs")):
+            E.export(d, tmp, prefix=pre, plant=False, steps=50, precision=prec)
+            src = Path(tmp) / f"bench_{pre}.c"
+            src.write_text(BENCH_C.replace("UPREFIX", pre.upper()).replace("PREFIX", pre))
+            for flags in (["-O2"], ["-O3", "-march=native"]):
+                key = f"C {prec} {' '.join(flags)}"
+                exe = Path(tmp) / (pre + "".join(flags).replace("=", "_"))
+                subprocess.run([cc, "-std=c99", *flags, "-o", str(exe), str(src),
+                                str(Path(tmp) / f"{pre}_controller.c"), "-lm"], check=True)
+                out = subprocess.run([str(exe), str(a.steps)], capture_output=True, text=True)
+                times[key] = float(out.stdout.split()[0])
+                print(f"[bench] {key}: {times[key] * 1e9:.1f} ns/step", file=sys.stderr)
+            if shutil.which("arm-none-eabi-gcc"):
+                obj = Path(tmp) / f"{pre}_arm.o"
+                subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mcpu=cortex-m4", "-mthumb",
+                                "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-O2", "-c", "-o",
+                                str(obj), str(Path(tmp) / f"{pre}_controller.c")], check=True)
+                line = subprocess.run(["arm-none-eabi-size", str(obj)], capture_output=True,
+                                      text=True).stdout.splitlines()[1].split()
+                und = subprocess.run(["arm-none-eabi-nm", "-u", str(obj)], capture_output=True,
+                                     text=True).stdout.split()
+                arm[prec] = (*(int(v) for v in line[:3]),
+                             sorted({u for u in und if u.startswith("__aeabi")}))
     # Python baselines on the same realization
     rng = np.random.default_rng(0)
     ys = rng.normal(size=(20000, real.nw))
@@ -110,19 +112,19 @@ def main(argv=None):
             if k % 4096 == 0:
                 xc = real.init()
         times[name] = (time.perf_counter() - t) / n
-    c = times["-O2"]
+    c = times["C double -O2"]
     print(f"\n4-mode LQG controller step ({real.nx} states, {real.nw} inputs, saturation): "
           f"goal < 1 µs in C")
-    print("| implementation | time per step | ratio to C -O2 |")
+    print("| implementation | time per step | ratio to C double -O2 |")
     print("|---|---|---|")
     for k, v in times.items():
-        print(f"| {k if k in ('-O2', '-O3 -march=native') else k} | "
-              f"{v * 1e9:.1f} ns | {v / c:.2f}x |")
+        print(f"| {k} | {v * 1e9:.1f} ns | {v / c:.2f}x |")
     print(f"\nC -O2 step {'meets' if c < 1e-6 else 'MISSES'} the 1 µs goal "
           f"({c * 1e9:.1f} ns).")
-    if arm:
-        print(f"Cortex-M4F (-O2, hard float) bq_controller.o: text {arm[0]} B, data {arm[1]} B, "
-              f"bss {arm[2]} B (constant matrices are in .rodata, counted in text)")
+    for prec, (text, data, bss, soft) in arm.items():
+        print(f"Cortex-M4F (-O2, hard float) {prec} controller object: text {text} B, data "
+              f"{data} B, bss {bss} B (constants in .rodata, counted in text); soft-float "
+              f"calls: {', '.join(soft) or 'none'}")
 
 
 if __name__ == "__main__":

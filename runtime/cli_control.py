@@ -74,6 +74,8 @@ def register(sub, common):
     e.add_argument("--no-plant", action="store_true", help="without the HIL plant model")
     e.add_argument("--steps", type=int, default=400, help="samples in the harness trajectory")
     e.add_argument("--amplitude", type=float, default=0.5)
+    e.add_argument("--precision", default="double", choices=["double", "single"],
+                   help="controller arithmetic (single: FPUs like the Cortex-M4F's)")
 
 
 def _setup(args):
@@ -290,7 +292,7 @@ def cmd_export_c(args):
     from . import export_c as E
     cfg, values, model, P, d = _setup(args)
     res = E.export(d, args.out, args.prefix, plant=not args.no_plant, steps=args.steps,
-                   amplitude=args.amplitude, progress=_progress)
+                   amplitude=args.amplitude, precision=args.precision, progress=_progress)
     info = {"dir": res["dir"], "prefix": res["prefix"], "files": res["files"]}
     if args.json:
         print(json.dumps(info))

@@ -335,6 +335,43 @@ class Realization:
             nxt[i] = acc
         return u, v, nxt
 
+    def step_single(self, xc, w):
+        """The generated C in single precision (``export-c --precision single``), emulated
+        operation by operation in float32: bit-identical to the C on IEEE hardware."""
+        f = np.float32
+        if not hasattr(self, "_f32"):
+            self._f32 = tuple(np.asarray(m, np.float32) for m in
+                              (self.Ac, self.Bc, self.Cc, self.Dc, self.Baw))
+        Ac, Bc, Cc, Dc, Baw = self._f32
+        xc = np.asarray(xc, np.float32)
+        w = np.asarray(w, np.float32)
+        umax = f(self.u_max) if math.isfinite(self.u_max) else None
+        v = f(0.0)
+        for j in range(self.nx):
+            v = f(v + f(Cc[j] * xc[j]))
+        for j in range(self.nw):
+            v = f(v + f(Dc[j] * w[j]))
+        u = v
+        if umax is not None:
+            if u > umax:
+                u = umax
+            elif u < -umax:
+                u = f(-umax)
+        has_aw = bool(np.any(self.Baw != 0))
+        nxt = np.empty(self.nx, np.float32)
+        for i in range(self.nx):
+            acc = f(0.0)
+            for j in range(self.nx):
+                acc = f(acc + f(Ac[i, j] * xc[j]))
+            for j in range(self.nw):
+                acc = f(acc + f(Bc[i, j] * w[j]))
+            if has_aw:
+                acc = f(acc + f(Baw[i] * f(u - v)))
+            if self.int_mask[i] and u != v and f(f(f(acc - xc[i]) * Cc[i]) * f(v - u)) > 0:
+                acc = xc[i]
+            nxt[i] = acc
+        return float(u), float(v), nxt
+
     def step_fast(self, xc, w):
         """Vectorized step (numpy); equal to :meth:`step` up to rounding."""
         v = float(self.Cc @ xc + self.Dc @ w)
@@ -850,8 +887,11 @@ class Trajectory:
         return self.y[:, self.outputs.index(name)]
 
 
-def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact_order=False):
-    """Exact sampled closed loop with the ZOH plant: x_{k+1} = Ad x_k + Bd u_k (numpy)."""
+def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact_order=False,
+                      single=False):
+    """Exact sampled closed loop with the ZOH plant: x_{k+1} = Ad x_k + Bd u_k (numpy).
+    ``exact_order``: the controller in the generated C's operation order; ``single``: in its
+    float32 arithmetic (plant in double)."""
     Ad, Bd = plant.discrete(real.ts)
     idx = [plant.outputs.index(o) for o in real.inputs[1:]]
     N = len(r) - 1
@@ -859,10 +899,12 @@ def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact
     xc = real.init()
     Y, U, V, W, X = [], [], [], [], []
     real_u = real if saturate else replace(real, u_max=math.inf)
-    step = real_u.step if exact_order else real_u.step_fast
+    step = real_u.step_single if single else real_u.step if exact_order else real_u.step_fast
     for k in range(N + 1):
         y = plant.C @ x
         w = np.r_[r[k], y[idx]]
+        if single:
+            w = w.astype(np.float32).astype(float)
         u, v, xc = step(xc, w)
         Y.append(y), U.append(u), V.append(v), W.append(w), X.append(x)
         x = Ad @ x + Bd[:, 0] * u

@@ -22,10 +22,16 @@ from ..templates import render
 from . import control as C
 
 TOL = 1e-10
+TOL_SINGLE, TOL_SINGLE_CL = 1e-6, 1e-4   # replay is bit-exact; the loop sees float rounding
 ANGLES = {"hub_angle", "rotor_angle"}
 
 
-def _num(v) -> str:
+def _num(v, single=False) -> str:
+    if single:   # the float32 value, printed exactly (shortest repr of its double), suffix f
+        v = float(np.float32(v))
+        if not math.isfinite(v):
+            raise ConfigError(f"cannot export {v} in single precision")
+        return ("0.0" if v == 0.0 else _num(v)) + "f"
     v = float(v)
     if not math.isfinite(v):
         raise ConfigError(f"cannot export a non-finite number ({v})")
@@ -35,8 +41,8 @@ def _num(v) -> str:
     return s if any(c in s for c in ".en") else s + ".0"
 
 
-def _rows(M):
-    return [[_num(v) for v in row] for row in np.atleast_2d(M)]
+def _rows(M, single=False):
+    return [[_num(v, single) for v in row] for row in np.atleast_2d(M)]
 
 
 def default_prefix(config_name, ctrl_name):
@@ -44,15 +50,22 @@ def default_prefix(config_name, ctrl_name):
     return p
 
 
-def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step"):
+def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step", single=False):
     """The trajectory the harness replays: sampled closed loop, exact-order controller step."""
     _t, r = C.slew(amplitude, min(0.5, steps * real.ts), steps * real.ts, real.ts, profile)
-    return C.simulate_discrete(plant, real, r[:steps], exact_order=True)
+    return C.simulate_discrete(plant, real, r[:steps], exact_order=True, single=single)
 
 
 def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplitude=0.5,
-           profile="step", real=None, progress=None) -> dict:
-    """Write the folder; returns {"dir", "files", "prefix", "trajectory"}."""
+           profile="step", real=None, precision="double", progress=None) -> dict:
+    """Write the folder; returns {"dir", "files", "prefix", "trajectory"}.
+
+    ``precision = "single"`` generates float arithmetic for the controller (FPUs such as the
+    Cortex-M4F's are single precision); the harness then replays a float32 emulation of it
+    (:meth:`Realization.step_single`), the plant stays double."""
+    if precision not in ("double", "single"):
+        raise ConfigError(f"--precision must be double or single, got {precision!r}")
+    single = precision == "single"
     P = design.plant
     cfg = P.model.config
     real = real or design.realize()
@@ -67,7 +80,8 @@ def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplit
     out.mkdir(parents=True, exist_ok=True)
     if progress:
         progress(f"reference trajectory: {steps} samples")
-    traj = reference_trajectory(P, real, steps, amplitude, profile)
+    traj = reference_trajectory(P, real, steps, amplitude, profile, single)
+    num = (lambda v: _num(v, single))   # noqa: E731  (controller-side numbers)
     torque_u, length_u = C.units(cfg)
     outs = [{"name": o, "kind": cfg.outputs[o]["kind"],
              "unit": "rad" if cfg.outputs[o]["kind"] in ANGLES else length_u}
@@ -79,16 +93,18 @@ def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplit
         model=f"{P.model.method}, n = {P.model.n}", description=design.ctrl.description,
         units_doc=f"torque {torque_u}, angles rad, positions {length_u}, time s",
         torque_unit=torque_u, outputs=outs, nx=real.nx, ny=len(outs), ts=_num(real.ts),
-        saturated=saturated, u_max=_num(real.u_max) if saturated else "",
+        saturated=saturated, u_max=num(real.u_max) if saturated else "",
+        real="float" if single else "double", zero="0.0f" if single else "0.0",
         anti_windup=real.anti_windup if real.kind == "pid" else
         ("observer fed the saturated torque" if real.kind == "lqg" else "none"),
         state_doc=", ".join(real.state_names),
-        Ac=_rows(real.Ac), Bc=_rows(real.Bc), Cc=[_num(v) for v in real.Cc],
-        Dc=[_num(v) for v in real.Dc], has_aw=bool(np.any(real.Baw != 0)),
-        Baw=[_num(v) for v in real.Baw], has_clamp=bool(real.int_mask.any()),
+        Ac=_rows(real.Ac, single), Bc=_rows(real.Bc, single), Cc=[num(v) for v in real.Cc],
+        Dc=[num(v) for v in real.Dc], has_aw=bool(np.any(real.Baw != 0)),
+        Baw=[num(v) for v in real.Baw], has_clamp=bool(real.int_mask.any()),
         clamp=[str(int(b)) for b in real.int_mask], plant=bool(plant),
         gains=[(k, _num(v)) for k, v in real.gains.items()],
-        steps=steps, tol=f"{TOL:.0e}", amplitude=_num(amplitude), profile=profile,
+        steps=steps, amplitude=_num(amplitude), profile=profile,
+        tol=f"{TOL_SINGLE if single else TOL:.0e}", tol_cl=f"{TOL_SINGLE_CL if single else TOL:.0e}",
     )
     files = {f"{prefix}_controller.h": render("controller/controller.h.j2", **ctx),
              f"{prefix}_controller.c": render("controller/controller.c.j2", **ctx)}
@@ -102,9 +118,10 @@ def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplit
         files[f"{prefix}_plant.h"] = render("controller/plant.h.j2", **pctx)
         files[f"{prefix}_plant.c"] = render("controller/plant.c.j2", **pctx)
         sources.append(f"{prefix}_plant.c")
-    W = _rows(traj.w)
-    U = [[_num(v) for v in traj.u[i:i + 4]] for i in range(0, len(traj.u), 4)]
-    ctx.update(sources=sources, W=W, U=U)
+    W = _rows(traj.w, single)
+    U = [[num(v) for v in traj.u[i:i + 4]] for i in range(0, len(traj.u), 4)]
+    idx = [P.outputs.index(o) for o in real.inputs[1:]]
+    ctx.update(sources=sources, W=W, U=U, Y=_rows(traj.y[:, idx]))
     files["check.c"] = render("controller/check.c.j2", **ctx)
     files["Makefile"] = render("controller/Makefile.j2", **ctx)
     files["CMakeLists.txt"] = render("controller/CMakeLists.txt.j2", **ctx)

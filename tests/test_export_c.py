@@ -62,11 +62,12 @@ def test_harness_detects_mismatch(exported, tmp_path):
     dst = tmp_path / "tampered"
     shutil.copytree(src, dst)
     check = (dst / "check.c").read_text()
-    head, tail = check.split("static const double ref_u[STEPS] = {\n", 1)
+    marker = re.search(r"static const \w+ ref_u\[STEPS\] = \{\n", check)
+    head, tail = check[:marker.end()], check[marker.end():]
     first, rest = tail.split(",", 1)
     v = float(first.strip())
     tail = f"    {v * (1 + 1e-9) + 1e-9!r}," + rest
-    (dst / "check.c").write_text(head + "static const double ref_u[STEPS] = {\n" + tail)
+    (dst / "check.c").write_text(head + tail)
     r = _make(dst, "check", CFLAGS=STRICT)
     assert r.returncode != 0 and "MISMATCH" in r.stdout
 
@@ -164,3 +165,32 @@ def test_cli_export_c(tmp_path, capsys):
     assert not (out / "hb_plant.c").exists()
     r = _make(out, "check", CFLAGS=STRICT)
     assert r.returncode == 0 and "closed loop" not in r.stdout, r.stdout + r.stderr
+
+
+def test_single_precision_export(plant, tmp_path):
+    """float arithmetic: the harness replays a float32 emulation bit for bit; on the Cortex-M4F
+    no soft-float double routine is referenced."""
+    d = C.design("pid", plant, {"u_max": 5.0})
+    res = E.export(d, tmp_path / "s", prefix="hbs", steps=300, precision="single")
+    r = _make(res["dir"], "check", CFLAGS=STRICT + " -Wdouble-promotion")
+    assert r.returncode == 0, r.stdout + r.stderr
+    replay = float(re.findall(r"max relative error ([0-9.e+-]+)", r.stdout)[0])
+    assert replay == 0.0
+    assert "typedef float hbs_real;" in open(os.path.join(res["dir"], "hbs_controller.h")).read()
+    traj = res["trajectory"]
+    assert np.mean(traj.u != traj.v) > 0.1             # saturation and clamping exercised
+    ref = C.simulate_discrete(plant, d.realize(), traj.r, exact_order=True)
+    assert np.max(np.abs(traj.u - ref.u)) < 1e-4 * np.max(np.abs(ref.u))   # float vs double
+    gcc = shutil.which("arm-none-eabi-gcc")
+    if gcc is None:
+        if os.environ.get("CI"):
+            pytest.fail("arm-none-eabi-gcc not found (apt-get install -y gcc-arm-none-eabi)")
+        pytest.skip("arm-none-eabi-gcc not found")
+    obj = tmp_path / "s.o"
+    r = subprocess.run([gcc, *STRICT.split(), "-Wdouble-promotion", *ARM, "-o", str(obj),
+                        os.path.join(res["dir"], "hbs_controller.c")], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    und = subprocess.run(["arm-none-eabi-nm", "-u", str(obj)], capture_output=True,
+                         text=True).stdout
+    assert "__aeabi_d" not in und, und
