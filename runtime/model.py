@@ -379,8 +379,14 @@ class Model:
         each interval), integrated by CasADi's cvodes. Returns (t, y[len(t), n_outputs], x)."""
         p = self.params(params)
         t = np.asarray(t, float)
-        uk = np.array([u(tt) for tt in t[:-1]]) if callable(u) else np.asarray(u, float)[:-1] \
-            if np.ndim(u) and len(u) == len(t) else np.full(len(t) - 1, float(u))
+        if callable(u):
+            uk = np.array([float(u(tt)) for tt in t[:-1]])
+        elif np.ndim(u) == 0:
+            uk = np.full(len(t) - 1, float(u))
+        elif len(u) == len(t):
+            uk = np.asarray(u, float)[:-1]      # held over each interval
+        else:
+            raise ConfigError(f"u: {len(u)} samples for {len(t)} times")
         use_compiled = (self.method == "assumed_modes" and self.n == self.dims["modes"]
                         and not zeta and self.backend == "compiled")
         if use_compiled:
