@@ -38,8 +38,11 @@ def _controller_options(sp, tuning=False):
 def _slew_options(sp, amplitude=0.5, profile="step"):
     sp.add_argument("--amplitude", type=float, default=amplitude, help="slew [rad]")
     sp.add_argument("--profile", default=profile, choices=["step", "cycloidal"])
-    sp.add_argument("--move-time", type=float, default=0.5, help="cycloidal move time [s]")
-    sp.add_argument("--horizon", type=float, default=1.5, help="simulated time [s]")
+    sp.add_argument("--move-time", type=float, default=None,
+                    help="cycloidal move time [s] (default: the shortest move whose rigid-body "
+                         "torque peak is half the torque limit, at least 0.5 s)")
+    sp.add_argument("--horizon", type=float, default=None,
+                    help="simulated time [s] (default: max(1.5, 3 × move time))")
 
 
 def register(sub, common):
@@ -52,7 +55,7 @@ def register(sub, common):
     t = sub.add_parser("tune", help="gradient-based gain tuning (CasADi + IPOPT)")
     common(t)
     _controller_options(t, True)
-    _slew_options(t)
+    _slew_options(t, profile="cycloidal")
     t.add_argument("--objective", default="ise_tip",
                    help="sum of [weight*]term, terms: " + ", ".join(("ise_tip", "effort",
                                                                     "settling", "ise_hub")))
@@ -94,13 +97,23 @@ def _setup(args):
     return cfg, values, model, plant, C.design(ctrl, plant)
 
 
-def _slew(args):
+def _slew(args, design):
     from .tune import Slew
-    for k in ("amplitude", "move_time", "horizon"):
-        v = getattr(args, k)
+    move, horizon = args.move_time, args.horizon
+    if move is None:
+        # a cycloidal rest-to-rest move of amplitude A in time T needs a rigid-body torque peak
+        # J·2πA/T²; keep it at half the limit so that the start of the tuning is feasible
+        u_max = design.ctrl.u_max
+        move = 0.5
+        if math.isfinite(u_max) and args.profile == "cycloidal":
+            move = max(0.5, math.sqrt(2 * math.pi * abs(args.amplitude) * design.plant.inertia
+                                      / (0.5 * u_max)))
+    if horizon is None:
+        horizon = max(1.5, 3.0 * move)
+    for k, v in (("amplitude", args.amplitude), ("move_time", move), ("horizon", horizon)):
         if not math.isfinite(v) or v <= 0:
             raise ConfigError(f"--{k.replace('_', '-')} must be > 0")
-    return Slew(args.amplitude, args.move_time, max(args.horizon, args.move_time), args.profile)
+    return Slew(args.amplitude, move, max(horizon, move), args.profile)
 
 
 def _poles(P, real):
@@ -134,7 +147,7 @@ def _plot(path, P, series, title):
 
 def cmd_closed_loop(args):
     cfg, values, model, P, d = _setup(args)
-    slew = _slew(args)
+    slew = _slew(args, d)
     real = d.realize()
     _t, r = C.slew(slew.amplitude, slew.move_time, slew.horizon, real.ts, slew.profile)
     _progress(f"closed loop: {len(r) - 1} samples of {real.ts:g} s (cvodes)")
@@ -214,7 +227,7 @@ def write_toml(path, ctrl: C.Controller, gains: dict):
 def cmd_tune(args):
     from . import tune as T
     cfg, values, model, P, d = _setup(args)
-    slew = _slew(args)
+    slew = _slew(args, d)
     if args.max_iter < 1:
         raise ConfigError("--max-iter must be >= 1")
     if args.damping_modes < 1:
