@@ -186,7 +186,6 @@ def _print_summary(s):
 
 
 def _robust_plants(args, cfg, values, model):
-    from .cli import _overrides  # noqa: F401
     plants = []
     for item in args.robust:
         name, _, spec = item.partition("=")
@@ -209,7 +208,7 @@ def _robust_plants(args, cfg, values, model):
 
 
 def write_toml(path, ctrl: C.Controller, gains: dict):
-    lines = [f'# tuned by flexsym tune', f'name = "{ctrl.name}"', f'kind = "{ctrl.kind}"',
+    lines = ['# tuned by flexsym tune', f'name = "{ctrl.name}"', f'kind = "{ctrl.kind}"',
              f'time_domain = "{ctrl.time_domain}"', f"sample_time = {ctrl.sample_time!r}"]
     if math.isfinite(ctrl.u_max):
         lines.append(f"u_max = {ctrl.u_max!r}")

@@ -68,7 +68,6 @@ def mac_matrix(A, B):
 
 def _point(args):
     config, assumptions, p, k = args
-    from .model import Model
     model = _worker_model(config, assumptions)
     lams = model.exact_roots(k + 2, p)
     return lams, mode_vectors(model, lams, p)

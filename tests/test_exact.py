@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import flexsym
-from flexsym.derive.exact import lam
 
 
 def paper_D(l, eps, delta):
