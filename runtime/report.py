@@ -224,6 +224,23 @@ def section_appendix_c(c: _Ctx):
         rows.append(r)
     s += _table(header, rows)
     s += f"\nPrinted matrices: {note}\n"
+    n_cmp = min(6, len(exact_w2) - 1)
+    ours = w2[1:n_cmp + 1] / exact_w2[1:n_cmp + 1] - 1
+    s += ("\nWhy they differ. Our model is a consistent Hermite-cubic Ritz discretization of the "
+          "same energies, so every FEM ω² lies above the exact one (here by "
+          f"{_g(ours.min() * 100)} % to {_g(ours.max() * 100)} % for modes 1–{n_cmp}) and the "
+          "error falls as h⁴ (section 4). ")
+    if ref is not None:
+        dev = w2r[1:n_cmp + 1] / exact_w2[1:n_cmp + 1] - 1
+        below = [str(i + 1) for i, d in enumerate(dev) if d < 0]
+        s += (f"The printed matrices keep only the {Mr.shape[0] - 1} lateral node displacements "
+              "(the slopes were condensed out, by a formulation the report does not give); their "
+              f"ω² differ from the exact by {_g(dev.min() * 100)} % to {_g(dev.max() * 100)} %"
+              + (f", and mode(s) {', '.join(below)} fall *below* the exact value — which no "
+                 "consistent Ritz model can do, so they are not a consistent-mass discretization "
+                 "of this beam." if below else ".")
+              + " We therefore test our FEM by its convergence to the exact roots, not by these "
+                "digits.\n")
     return s
 
 

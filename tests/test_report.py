@@ -66,3 +66,16 @@ def test_failing_section_still_writes_report(tmp_path, monkeypatch):
     assert "all good" in md
     assert "**Section failed:** `ValueError: boom`" in md
     assert "Traceback" not in md and "second line" not in md
+
+
+def test_hub_beam_report(tmp_path):
+    path = write_report("hub_beam", tmp_path, progress=lambda msg: None)
+    text = path.read_text()
+    for heading in ("## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7."):
+        assert heading in text
+    assert "Section failed" not in text
+    assert "fall *below* the exact" in text          # Appendix C, explained
+    assert "below exact" in text                     # Appendix B, the printed convention
+    for png in ("convergence.png", "step.png", "bode.png", "fundamental_vs_R.png",
+                "fundamental_vs_J.png"):
+        assert (tmp_path / png).stat().st_size > 5000, png
