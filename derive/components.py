@@ -81,6 +81,7 @@ class System:
     hub_frame: tuple = None                                # (θ, R) of the hub
     rigid_arm: tuple = None                                # (L, R) of a rigid beam
     aliases: dict = dc_field(default_factory=dict)         # coordinate -> the one it moves with
+    link_end: tuple = None                                 # (lateral y, angle) at a link chain's end
 
     # -- the beam carried by the hub (most methods are about it) ------------------------------
     @property
@@ -207,12 +208,16 @@ class EulerBernoulliBeam(Component):
 
     @classmethod
     def parameter_roles(cls, assumptions, options):
+        if assumptions.get("lumped_beam"):
+            return []                     # replaced by its rigid_link components
         if options.get("section", "round") == "round":
             return ["modulus", "density", "diameter", "length"]
         return ["modulus", "density", "area", "second_moment", "length"]
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        if assumptions.get("lumped_beam"):
+            return                        # the rigid_link components stand in for it
         if decl.options.get("section", "round") == "round":
             d = sym["diameter"]
             area, second_moment = sp.pi * d ** 2 / 4, sp.pi * d ** 4 / 64
@@ -275,6 +280,11 @@ class TipMass(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        if system.link_end is not None:    # at the end of a lumped link chain
+            y_end, alpha = system.link_end
+            system.discrete_T += (sym["mass"] * sp.diff(y_end, t) ** 2 / 2
+                                  + sym["rotary_inertia"] * sp.diff(alpha, t) ** 2 / 2)
+            return
         if not system.has_beam:      # on a rigid arm: a rigid body at radius R + L
             theta, _ = system.hub_frame
             L, offset = system.rigid_arm
@@ -288,17 +298,52 @@ class TipMass(Component):
                                 + sym["rotary_inertia"] * omega_tip ** 2 / 2)
 
 
-COMPONENT_TYPES = {"hub": Hub, "rotor": Rotor, "euler_bernoulli_beam": EulerBernoulliBeam,
+class RigidLink(Component):
+    """A rigid link of a lumped beam model (Craig et al. 1990, p. 12), small rotations.
+
+    Link i turns by αᵢ (absolute); its root joint sits ``offset`` beyond the end of the previous
+    body (the hub rim for the first link) and holds a torsion spring k(αᵢ − α_prev); its centre
+    of mass is at mid-length: T = ½ m (ẏ_root + L/2 α̇)² + ½ I α̇²,  V = ½ k (α − α_prev)².
+    """
+    roles = {"mass": ParameterSpec("mass", doc="link mass m"),
+             "inertia": ParameterSpec("inertia", doc="link inertia I about its centre of mass"),
+             "length": ParameterSpec("length", doc="link length L"),
+             "joint_stiffness": ParameterSpec("stiffness", doc="root-joint torsion spring k"),
+             "offset": ParameterSpec("length", "nonnegative",
+                                     doc="rigid extension before the joint (a)")}
+
+    @classmethod
+    def contribute(cls, system, sym, assumptions, decl):
+        theta, radius = system.hub_frame
+        if system.link_end is None:        # the first link: from the hub rim
+            system.link_end = (radius * theta, theta)
+        y_end, alpha_prev = system.link_end
+        alpha = _rotation(f"alpha_{decl.name}")
+        system.coords.append(alpha)
+        system.coordinate_of[decl.name] = alpha
+        y_root = y_end + sym["offset"] * alpha_prev
+        y_cm = y_root + sym["length"] / 2 * alpha
+        system.discrete_T += (sym["mass"] * sp.diff(y_cm, t) ** 2 / 2
+                              + sym["inertia"] * sp.diff(alpha, t) ** 2 / 2)
+        system.discrete_V += sym["joint_stiffness"] * (alpha - alpha_prev) ** 2 / 2
+        system.link_end = (y_root + sym["length"] * alpha, alpha)
+
+
+COMPONENT_TYPES = {"hub": Hub, "rigid_link": RigidLink, "rotor": Rotor, "euler_bernoulli_beam": EulerBernoulliBeam,
                    "torsion_shaft": TorsionShaft, "tip_mass": TipMass}
 # A component may only use what earlier ones have put in place (the beam rides the hub's frame,
 # the shaft joins rotor and hub, the tip mass sits on the beam).
-CONTRIBUTION_ORDER = ["rotor", "hub", "euler_bernoulli_beam", "torsion_shaft", "tip_mass"]
+CONTRIBUTION_ORDER = ["rotor", "hub", "euler_bernoulli_beam", "rigid_link", "torsion_shaft",
+                      "tip_mass"]
 
 
 def build_system(config) -> System:
     """Assemble the Lagrangian of a configuration from its active components."""
     system = System()
-    comps = sorted(config.active_components, key=lambda c: CONTRIBUTION_ORDER.index(c.type))
+    # links keep their order in the file (each one starts where the previous one ends)
+    order = {c.name: i for i, c in enumerate(config.active_components)}
+    comps = sorted(config.active_components,
+                   key=lambda c: (CONTRIBUTION_ORDER.index(c.type), order[c.name]))
     for comp in comps:
         ctype = COMPONENT_TYPES[comp.type]
         sym = {}

@@ -45,6 +45,8 @@ ASSUMPTIONS = {
     "tip_mass": (False, "a rigid tip body of mass M_tip and rotary inertia J_tip at x = L"),
     "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
     "rigid_shaft": (False, "the shaft does not twist: rotor, shaft and hub turn together"),
+    "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs (the "
+                           "rigid_link components; Sheth & Craig's lumped model)"),
     "lumped_shaft": (False, "the shaft is a torsion spring G I_s/L_s with its inertia at the "
                             "rotor end (the discrete model of Table 1)"),
 }

@@ -217,3 +217,20 @@ def lumped_model(system: System):
     u = system.inputs[0]
     B = sp.Matrix([sp.diff(system.forces.get(c, 0), u) for c in system.coords])
     return M, K, B
+
+
+def lumped_outputs(system: System, outputs: dict) -> sp.Matrix:
+    """Output rows of a lumped model on its coordinates: hub angle, tip y (end of the chain)."""
+    q = sp.symbols(f"q0:{len(system.coords)}")
+    sub = dict(zip(system.coords, q))
+    rows = []
+    for name, spec in outputs.items():
+        if spec["kind"] == "hub_angle":
+            expr = system.hub_frame[0]
+        elif spec["kind"] == "tip_position" and system.link_end is not None:
+            expr = system.link_end[0]
+        else:
+            raise ValueError(f"output {name}: not defined for this lumped model")
+        expr = sp.expand(expr.xreplace(sub))
+        rows.append([expr.coeff(v) for v in q])
+    return sp.Matrix(rows)

@@ -417,10 +417,40 @@ def section_sweeps(c: _Ctx):
     return s
 
 
+def section_lumped(c: _Ctx):
+    """Sheth & Craig's lumped model, built from rigid_link components (lumped_beam)."""
+    import scipy.linalg as sla
+    from ..derive.components import build_system
+    from ..derive.config import load_config
+    from ..derive.discretize import lumped_model
+    cfg = load_config(c.config, {"lumped_beam": True})
+    system = build_system(cfg)
+    M, K, _ = lumped_model(system)
+    P = cfg.resolve_parameters()
+    sub = {system.symbols[k]: v for k, v in P.items()}
+    Mn, Kn = np.array(M.subs(sub), float), np.array(K.subs(sub), float)
+    fixed = np.sqrt(sla.eigh(Kn[1:, 1:], Mn[1:, 1:], eigvals_only=True))
+    free = np.sqrt(np.abs(sla.eigh(Kn, Mn, eigvals_only=True)))[1:]
+    cant = c.exact.zeros("theta", 2, c.p).real
+    w_cant = c.exact.omega(cant, c.p)
+    w_sys = c.exact.omega(c.lam_exact[:2], c.p)
+    rows = [[i + 1, fixed[i], w_cant[i], fixed[i] / w_cant[i] - 1, free[i], w_sys[i],
+             free[i] / w_sys[i] - 1] for i in range(2)]
+    s = "## 8. Lumped model (disk + extension a + 2 rigid links + 2 torsion springs)\n\n"
+    s += (f"Links from the parameter set (a = {_g(P['a'])}, L₁ = {_g(P['L_1'])}, "
+          f"L₂ = {_g(P['L_2'])}; centres of mass at mid-link), equations by Lagrange on the "
+          "rigid_link components (assumption `lumped_beam`).\n\n")
+    s += _table(["mode", "disk fixed ω (rad/s)", "exact cantilever ω", "rel. diff.",
+                 "free disk ω (rad/s)", "exact system ω", "rel. diff."], rows)
+    s += ("\nThe model is fitted to the clamped beam: it keeps the first two cantilever "
+          "frequencies; on the free disk it only approximates the system modes.\n")
+    return s
+
+
 SECTIONS = [("exact roots", section_exact), ("Appendix B", section_appendix_b),
             ("Appendix C", section_appendix_c), ("convergence", section_convergence),
             ("step response", section_step), ("Bode", section_bode),
-            ("parameter sweeps", section_sweeps)]
+            ("parameter sweeps", section_sweeps), ("lumped model", section_lumped)]
 
 
 def report_sections() -> dict:

@@ -71,7 +71,7 @@ def test_failing_section_still_writes_report(tmp_path, monkeypatch):
 def test_hub_beam_report(tmp_path):
     path = write_report("hub_beam", tmp_path, progress=lambda msg: None)
     text = path.read_text()
-    for heading in ("## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7."):
+    for heading in ("## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7.", "## 8."):
         assert heading in text
     assert "Section failed" not in text
     assert "fall *below* the exact" in text          # Appendix C, explained

@@ -102,3 +102,28 @@ def test_assumed_modes_converge_from_above():
             assert np.all(lam <= prev + 1e-12)
         prev = lam
     assert prev == pytest.approx(exact, rel=2e-3)
+
+
+def test_lumped_model_reproduces_two_cantilever_frequencies():
+    """Sheth & Craig's 2-link lumped model (report p. 12), built by rigid_link components under
+    the lumped_beam assumption: with the disk held fixed it keeps the first two cantilever
+    frequencies (34.49 and 216.2 rad/s)."""
+    from flexsym.derive.components import build_system
+    from flexsym.derive.config import load_config
+    from flexsym.derive.discretize import lumped_model, lumped_outputs
+    cfg = load_config("hub_beam", {"lumped_beam": True})
+    system = build_system(cfg)
+    M, K, B = lumped_model(system)
+    sub = {system.symbols[k]: v for k, v in cfg.resolve_parameters().items()}
+    Mn, Kn = np.array(M.subs(sub), float), np.array(K.subs(sub), float)
+    fixed = np.sqrt(sla.eigh(Kn[1:, 1:], Mn[1:, 1:], eigvals_only=True))
+    assert round(fixed[0], 2) == 34.49 and round(fixed[1], 1) == 216.2   # printed digits
+    free = np.sqrt(np.abs(sla.eigh(Kn, Mn, eigvals_only=True)))
+    assert free[0] < 1e-3
+    exact = flexsym.load("hub_beam")
+    w_exact = exact.omega(exact.eigenvalues(2), exact.params())
+    assert free[1:] == pytest.approx(w_exact, rel=0.05)      # an approximation of the free system
+    C = lumped_outputs(system, cfg.outputs)
+    P = cfg.resolve_parameters()
+    assert float(sum(C[1, :].subs(sub))) == pytest.approx(P["R"] + P["a"] + P["L_1"] + P["L_2"])
+    assert list(np.array(B, float).ravel()) == [1.0, 0.0, 0.0]
