@@ -187,8 +187,9 @@ class Model:
         """Transmission zeros of output/u as complex λ (first quadrant, by |λ|).
 
         Zeros of N(λ) = det[[M, b], [c, 0]]. They are bracketed along rays arg λ = θ (θ = π/4,
-        where the tip zeros of a beam lie, and θ = 0 for real zeros) and polished by complex
-        Newton with the AD derivative; the polished values are deduplicated.
+        where the tip zeros of a beam lie, and θ = 0 for real zeros), then searched by complex
+        Newton (AD derivative) from a polar grid of seeds over the first quadrant for zeros off
+        those rays; the polished values are deduplicated.
         """
         p = self.params(params)
         oi = self._output_index(output)
@@ -209,24 +210,40 @@ class Model:
                      for i in range(A.shape[0]))
             return Nv, dN
 
+        def newton(lam, limit):
+            """Complex Newton; (λ, converged) — converged means a step below 1e-12|λ|."""
+            for _ in range(60):
+                Nv, dN = N_and_dN(lam)
+                if dN == 0 or not np.isfinite(dN):
+                    return lam, False
+                step = Nv / dN
+                lam = lam - step
+                if abs(lam) > limit:
+                    return lam, False
+                if abs(step) < 1e-12 * max(1.0, abs(lam)):
+                    return lam, abs(N_and_dN(lam)[0]) < 1e-8
+            return lam, False
+
         found = []
+        r_max = 4.0 * k + 10
         for angle in (np.pi / 4, 0.0):
             phase = np.exp(1j * angle)
-            radii = np.arange(0.05, 4.0 * k + 10, 0.05)
+            radii = np.arange(0.05, r_max, 0.05)
             vals = np.array([N_and_dN(r * phase)[0] for r in radii])
             # along the ray N·(phase factor) is real up to rounding when zeros lie on it:
             ref = vals[np.argmax(np.abs(vals))]
             proj = np.real(vals * np.conj(ref) / abs(ref))
             for i in np.nonzero(np.sign(proj[:-1]) * np.sign(proj[1:]) < 0)[0]:
-                lam = 0.5 * (radii[i] + radii[i + 1]) * phase
-                for _ in range(60):
-                    Nv, dN = N_and_dN(lam)
-                    step = Nv / dN
-                    lam = lam - step
-                    if abs(step) < 1e-14 * max(1.0, abs(lam)):
-                        break
-                if abs(N_and_dN(lam)[0]) < 1e-8 and lam.real > 1e-6:
+                lam, ok = newton(0.5 * (radii[i] + radii[i + 1]) * phase, 2 * r_max)
+                if ok and lam.real > 1e-6:
                     found.append(lam)
+        # zeros off those rays, or missed by the sign test: Newton from seeds over the quadrant
+        reach = max([abs(z) for z in found][:k] + [4.0 * k]) * 1.05
+        for r in np.arange(0.5, reach, 0.5):
+            for angle in np.linspace(0.05, np.pi / 2 - 0.05, 7):
+                lam, ok = newton(r * np.exp(1j * angle), 2 * reach)
+                if ok and abs(lam) <= reach and lam.real > 1e-6 and lam.imag > -1e-9:
+                    found.append(complex(lam.real, max(lam.imag, 0.0)))
         uniq = []
         for z in sorted(found, key=abs):
             if abs(z.imag) < 1e-12 * abs(z):   # a real zero: drop the rounding-level imaginary part

@@ -213,3 +213,26 @@ def test_sweep_tracks_modes_and_cli(tmp_path):
     assert (tmp_path / "sweep.csv").read_text().count("\n") == 6
     assert (tmp_path / "sweep.png").stat().st_size > 1000
     assert main(["sweep", CFG, "--vary", "R_a=1:2:x"]) == 2
+
+
+def test_tip_zeros_against_fem_invariant_zeros(exact):
+    """Zeros of y(L)/T_d: exact (rays + seeded complex Newton) vs the invariant zeros of the FEM
+    state space, mapped to λ through s² = −ω²(λ)."""
+    import scipy.linalg as sla
+    p = exact.params(set_name="figures")
+    z_exact = exact.zeros("tip", 4, p)
+    fem = flexsym.load(CFG, "fem", 30)
+    A, B, C, _ = fem.state_space(p)
+    oi = fem.outputs.index("tip")
+    n = A.shape[0]
+    S = np.block([[A, B], [C[oi:oi + 1], np.zeros((1, 1))]])
+    E = np.zeros_like(S)
+    E[:n, :n] = np.eye(n)
+    zs = sla.eigvals(S, E)
+    zs = zs[np.isfinite(zs)]
+    w2 = float(exact.function("frequency")(1.0, p))
+    lam = [r for s in zs for r in np.roots([1, 0, 0, 0, s * s / w2])
+           if r.real > 0 and r.imag >= -1e-9]
+    lam = np.array(sorted(lam, key=abs))
+    for z in z_exact:
+        assert np.min(np.abs(lam - z)) < 1e-4 * abs(z), z
