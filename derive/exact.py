@@ -136,19 +136,20 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
         z_syms += coeffs
         unknowns += [str(c) for c in coeffs]
 
-    def field_value(fname, k, at):
-        """F⁽ᵏ⁾(at) of the *physical* field (W = Y − frame·Θ for the beam)."""
-        sol = solutions[fname]
+    def _field_x(fname, k):
+        """∂ᵏF/∂xᵏ of the *physical* field in x (W = Y − (R + x)Θ for the beam)."""
         fld = system.field_named(fname)
-        xi_at = at / fld.length
-        val = sum(c * e for c, e in zip(sol.coefficients,
-                                        [sp.diff(f, xi, k) / fld.length ** k
-                                         for f in scaled_basis(sol.order, basis, sol.wavenumber)]))
-        val = val.subs(xi, xi_at)
+        sol = solutions[fname]
+        val = sum(c * sp.diff(f, xi, k) / fld.length ** k
+                  for c, f in zip(sol.coefficients, scaled_basis(sol.order, basis, sol.wavenumber)))
+        val = val.subs(xi, x / fld.length)
         if fld.frame is not None:
             q, offset = fld.frame
-            val -= sp.diff((offset + x), x, k).subs(x, at) * amplitude[q]
+            val -= sp.diff(offset + x, x, k) * amplitude[q]
         return val
+
+    def field_value(fname, k, at):
+        return _field_x(fname, k).subs(x, at)
 
     amplitude = {}
     for q in system.coords:
@@ -186,17 +187,6 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
                 fname, k = boundary_order(f)
                 reps[f] = _field_x(fname, 0) if f.args[0] == x else field_value(fname, k, f.args[0])
         return out.xreplace(reps)
-
-    def _field_x(fname, k):
-        fld = system.field_named(fname)
-        sol = solutions[fname]
-        val = sum(c * sp.diff(f, xi, k) / fld.length ** k
-                  for c, f in zip(sol.coefficients, scaled_basis(sol.order, basis, sol.wavenumber)))
-        val = val.subs(xi, x / fld.length)
-        if fld.frame is not None:
-            q, offset = fld.frame
-            val -= sp.diff(offset + x, x, k) * amplitude[q]
-        return val
 
     for fname, feq in eom.field_equations.items():
         residual = sp.simplify(sp.expand(harmonic(feq).subs(s ** 2, s2)))

@@ -15,7 +15,7 @@ from .components import build_system
 from .config import Configuration
 from .discretize import assumed_modes, finite_element, h, x_e
 from .exact import derive_exact, lam, xi
-from .variational import hamilton, reduce_coordinate_equations
+from .variational import hamilton
 
 
 @dataclass
@@ -34,7 +34,6 @@ class Derivation:
     parameters: list          # names, order of p
     param_symbols: list
     equations: object         # EquationsOfMotion
-    hub_equation: sp.Expr
     exact: object
     assumed: object
     element: object
@@ -56,7 +55,6 @@ def _complex_parts(matrix: sp.Matrix, a, b):
 def derive_configuration(cfg: Configuration) -> Derivation:
     system = build_system(cfg)
     eom = hamilton(system)
-    hub_eq = reduce_coordinate_equations(eom)[system.theta]
     ex = derive_exact(eom, cfg.outputs)
     ex_c = derive_exact(eom, cfg.outputs, basis="complex")   # for complex λ (zeros)
     n_am = int(cfg.method_option("assumed_modes", "max_modes", 12))
@@ -148,4 +146,4 @@ def derive_configuration(cfg: Configuration) -> Derivation:
             "output_kinds": [cfg.outputs[o]["kind"] for o in out_names],
             "has_assumed_modes": am is not None,
             "cantilever_roots": [float(r) for r in am.roots] if am is not None else []}
-    return Derivation(cfg, names, psyms, eom, hub_eq, ex, am, el, functions, dims)
+    return Derivation(cfg, names, psyms, eom, ex, am, el, functions, dims)

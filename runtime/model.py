@@ -298,9 +298,7 @@ class Model:
         nodes, weights = gauss_legendre(200)
         kin = self.function("modal_kinetic")
         for lam in lams:
-            M = self.characteristic(lam, p)[0][0]
-            _, _, vt = np.linalg.svd(M / np.max(np.abs(M), axis=1, keepdims=True))
-            z = vt[-1]
+            z = self.null_vector(lam, p)
             dens = kin.map(len(nodes))(nodes.reshape(1, -1), lam, z, p)[0].full().ravel()
             lumped = float(kin(0.0, lam, z, p)[1])
             z = z / np.sqrt(weights @ dens + lumped)
@@ -313,6 +311,19 @@ class Model:
                               float(B1[0] @ z[beam])))
         self._rigid_scale = s
         return modes
+
+    def null_vector(self, lam, p):
+        """z with M(λ) z = 0 at a root (last right-singular vector, rows equilibrated)."""
+        M = self.characteristic(lam, p)[0][0]
+        return np.linalg.svd(M / np.max(np.abs(M), axis=1, keepdims=True))[2][-1]
+
+    def field_shape(self, lam, z, xi, p, field, derivative=0):
+        """∂ᵏ/∂xᵏ of field ``field`` of the exact solution z at λ, on ξ = x/L_f."""
+        name = "mode_basis" if field == self.dims["beam"] else f"mode_basis_{field}"
+        B = self.function(name).map(len(xi)).call([xi.reshape(1, -1), lam, p])[0].full()
+        lo, hi = self.dims["fields"][field]
+        B = B.reshape(B.shape[0], len(xi), hi - lo).transpose(1, 0, 2)
+        return B[:, derivative, :] @ z[lo:hi]
 
     def shape(self, mode: Mode, xi, params=None, derivative=0, field=None):
         """A mode's shape on ξ = x/L_f: the beam's inertial displacement y(x) (default) or
@@ -327,12 +338,7 @@ class Model:
             frame = self.function("mode_basis").map(len(xi))(xi.reshape(1, -1), 1.0, p)[1]
             return (frame.full().ravel() if derivative == 0 else np.full(len(xi), 1.0)) \
                 * mode.dphi0
-        name = "mode_basis" if beam else f"mode_basis_{field}"
-        B = self.function(name).map(len(xi)).call([xi.reshape(1, -1), mode.lam, p])[0].full()
-        lo, hi = self.dims["fields"][field]
-        order = B.shape[0]
-        B = B.reshape(order, len(xi), hi - lo).transpose(1, 0, 2)
-        return B[:, derivative, :] @ mode.z[lo:hi]
+        return self.field_shape(mode.lam, mode.z, xi, p, field, derivative)
 
     # -- state space ------------------------------------------------------------------------
     def state_space(self, params=None, zeta=0.0):

@@ -42,22 +42,13 @@ class SweepResult:
 
 
 def mode_vectors(model, lams, p):
-    """Shapes of the modes at roots ``lams``: every field sampled on SAMPLES, unit modal mass."""
-    dims = model.dims
+    """Shapes of the modes at roots ``lams``: every field sampled on SAMPLES, unit length
+    (MAC does not depend on the scale)."""
     vecs = []
     for lam in lams:
-        M = model.characteristic(lam, p)[0][0]
-        _, _, vt = np.linalg.svd(M / np.max(np.abs(M), axis=1, keepdims=True))
-        z = vt[-1]
-        parts = []
-        for field, (lo, hi) in sorted(dims["fields"].items()):
-            name = "mode_basis" if field == dims["beam"] else f"mode_basis_{field}"
-            B = model.function(name).map(len(SAMPLES)).call(
-                [SAMPLES.reshape(1, -1), lam, p])[0].full()
-            order = B.shape[0]
-            B = B.reshape(order, len(SAMPLES), hi - lo).transpose(1, 0, 2)
-            parts.append(B[:, 0, :] @ z[lo:hi])
-        v = np.concatenate(parts)
+        z = model.null_vector(lam, p)
+        v = np.concatenate([model.field_shape(lam, z, SAMPLES, p, field)
+                            for field in sorted(model.dims["fields"])])
         vecs.append(v / np.linalg.norm(v))
     return np.array(vecs)
 
