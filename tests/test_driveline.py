@@ -236,3 +236,12 @@ def test_tip_zeros_against_fem_invariant_zeros(exact):
     lam = np.array(sorted(lam, key=abs))
     for z in z_exact:
         assert np.min(np.abs(lam - z)) < 1e-4 * abs(z), z
+
+
+def test_finite_for_large_lambda_and_eta(exact):
+    """Table 2's √β = 18.3: at λ = 60 the shaft wavenumber η = √β λ² is 6.6·10⁴."""
+    p = exact.params()
+    lam_ = np.linspace(20, 60, 41)
+    D, dD = exact.D(lam_, p)
+    assert np.all(np.isfinite(D)) and np.all(np.isfinite(dD))
+    assert np.max(np.abs(exact.characteristic(lam_, p)[0])) < 1e3

@@ -102,3 +102,17 @@ def test_hub_radius_assumption(tmp_path, monkeypatch):
     assert "R" not in m0.module.PARAMETERS
     tiny = flexsym.load("hub_beam").eigenvalues(3, {"R": 1e-9})
     assert np.allclose(m0.eigenvalues(3), tiny, rtol=1e-9)
+
+
+def test_write_atomic_keeps_old_folder_on_failure(tmp_path):
+    target = tmp_path / "cfg"
+    codegen.write_atomic(target, {"a.txt": "old\n"})
+
+    class Boom(dict):
+        def items(self):
+            yield "a.txt", "new\n"
+            raise RuntimeError("generator failed half-way")
+    with pytest.raises(RuntimeError):
+        codegen.write_atomic(target, Boom())
+    assert (target / "a.txt").read_text() == "old\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cfg"]   # no half-written temp left
