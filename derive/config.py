@@ -23,6 +23,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..runtime.errors import ConfigError
 from .components import COMPONENT_TYPES, ParameterSpec
 
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
@@ -58,10 +59,6 @@ METHOD_KEYS = {
     "system_modes": {"modes"},
     "fem": {"elements"},
 }
-
-
-class ConfigError(ValueError):
-    """A configuration or parameter problem, stated in one line."""
 
 
 def check_identifier(name: str, what: str) -> str:

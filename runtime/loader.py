@@ -23,10 +23,7 @@ from pathlib import Path
 import casadi as ca
 
 from ..templates import codegen
-
-
-class BuildError(RuntimeError):
-    pass
+from .errors import BuildError
 
 
 def cache_root() -> Path:

@@ -20,7 +20,8 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..derive.admissible import gauss_legendre
-from ..derive.config import ConfigError, load_config
+from ..derive.config import load_config
+from .errors import ConfigError
 from . import loader
 from .roots import det_and_derivative, find_roots
 
@@ -66,6 +67,71 @@ class Model:
         self._fn = {}
         self._maps = {}
         self.outputs = list(self.module.OUTPUTS)
+
+    # -- what the configuration names (the contract the services code against) ----------
+    @property
+    def name(self) -> str:
+        """The configuration's name (also the prefix of its generated symbols)."""
+        return self.config.name
+
+    @property
+    def parameter_names(self) -> tuple:
+        """Names of the parameter vector p, in order."""
+        return tuple(self.module.PARAMETERS)
+
+    @property
+    def inputs(self) -> list:
+        """Input names, in the order of the columns of B."""
+        return list(self.config.inputs)
+
+    def input_kind(self, name: str) -> str:
+        return self.config.inputs[name]["kind"]
+
+    def output_kind(self, name: str) -> str:
+        """``hub_angle``, ``tip_position``, ``rotor_angle``, ... of an output."""
+        self._output_index(name)
+        return self.config.outputs[name]["kind"]
+
+    def output_unit(self, name: str) -> str:
+        kind = self.output_kind(name)
+        return "rad" if kind.endswith("angle") else self.unit_of("length")
+
+    @property
+    def parameter_sets(self) -> list:
+        return sorted(self.config.parameter_sets)
+
+    @property
+    def default_set(self) -> str:
+        return self.config.default_set
+
+    def parameter_units(self, set_name: str | None = None) -> dict:
+        """{parameter: unit string} of a set (empty strings for dimensionless sets)."""
+        return dict(self.config.units(set_name))
+
+    def resolve_parameters(self, set_name=None, overrides=None) -> dict:
+        """Validated parameter values {name: value} of a set with overrides (strings/numbers)."""
+        return self.config.resolve_parameters(set_name, overrides)
+
+    def unit_of(self, quantity: str) -> str:
+        """Unit of ``length``, ``torque``, ``time`` or ``angle`` in this configuration."""
+        if quantity == "time":
+            return "s"
+        if quantity == "angle":
+            return "rad"
+        text = ""
+        for name in [self.default_set] + self.parameter_sets:
+            text = " ".join(self.config.units(name).values())
+            if "lbf" in text or "kg" in text or "Pa" in text:
+                break
+        system = ("lbf*in", "in") if "lbf" in text else ("N*m", "m") \
+            if ("kg" in text or "Pa" in text) else ("torque units", "length units")
+        return {"torque": system[0], "length": system[1]}[quantity]
+
+    def ode_function(self):
+        """CasADi Function (x, u, p) -> x' of a Ritz model (assumed modes or FEM), else None."""
+        if self.method not in ("assumed_modes", "fem"):
+            return None
+        return self.module.ode(self.method, self.n)
 
     # -- functions ------------------------------------------------------------------------
     def function(self, name: str) -> ca.Function:
