@@ -15,8 +15,6 @@ into exit status 2).
 """
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import re
 import tomllib
@@ -24,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..runtime.errors import ConfigError
-from .components import COMPONENT_TYPES, ParameterSpec
+from .components import COMPONENT_TYPES, ParameterSpec, all_assumptions
 
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
 # Python keywords, C keywords and names the templates use themselves.
@@ -37,22 +35,11 @@ RESERVED = {
     "typedef", "union", "unsigned", "void", "volatile", "ca", "np", "p", "lam", "xi", "x", "t",
     "s", "I", "E_", "pi", "inline", "restrict",
 }
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
 TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
-            "parameter_sets", "default_set", "methods", "dimensionless"}
-ASSUMPTIONS = {
-    "hub_radius": (True, "beam root offset by the hub radius R (false: R = 0, clamped on the axis)"),
-    "tip_mass": (False, "a rigid tip body of mass M_tip and rotary inertia J_tip at x = L"),
-    "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
-    "rigid_shaft": (False, "the shaft does not twist: rotor, shaft and hub turn together"),
-    "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs (the "
-                           "rigid_link components; Sheth & Craig's lumped model)"),
-    "lumped_shaft": (False, "the shaft is a torsion spring G I_s/L_s with its inertia at the "
-                            "rotor end (the discrete model of Table 1)"),
-}
-INPUT_KINDS = {"torque"}
-OUTPUT_KINDS = {"hub_angle", "tip_position", "rotor_angle"}
+            "parameter_sets", "default_set", "methods", "dimensionless", "report"}
+ASSUMPTIONS = all_assumptions()
 METHOD_KEYS = {
     "exact": {"lambda_max"},
     "assumed_modes": {"modes", "max_modes"},
@@ -104,11 +91,25 @@ class Configuration:
     source: str = ""
     param_specs: dict = field(default_factory=dict)  # parameter name -> ParameterSpec
     scaling: object = None      # dimensionless groups (derive.scaling), when declared
+    report: str | None = None   # the report family (runtime/report.py), by source paper
 
     @property
     def active_components(self) -> list[ComponentDecl]:
         return [c for c in self.components.values()
                 if c.when is None or self.assumptions.get(c.when, False)]
+
+    def _active(self, table: dict) -> dict:
+        return {k: v for k, v in table.items()
+                if v.get("when") is None or self.assumptions.get(v["when"], False)}
+
+    @property
+    def active_inputs(self) -> dict:
+        """Inputs whose ``when`` assumption holds (or that have none)."""
+        return self._active(self.inputs)
+
+    @property
+    def active_outputs(self) -> dict:
+        return self._active(self.outputs)
 
     @property
     def parameters(self) -> list[str]:
@@ -134,11 +135,8 @@ class Configuration:
             "inputs": dict(sorted(self.inputs.items())),
             "outputs": dict(sorted(self.outputs.items())),
             "methods": {k: dict(sorted(v.items())) for k, v in sorted(self.methods.items())},
+            "report": self.report,
         }
-
-    def canonical_hash(self) -> str:
-        blob = json.dumps(self.canonical(), sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(blob.encode()).hexdigest()
 
     # -- parameters ---------------------------------------------------------------------------
     def resolve_parameters(self, set_name: str | None = None, overrides: dict | None = None,
@@ -226,6 +224,14 @@ def _no_unknown(table: dict, allowed: set, where: str) -> None:
                           f"(allowed: {', '.join(sorted(allowed))})")
 
 
+def _connections(ctype) -> dict:
+    """connection -> allowed target types (a tuple of names means: a hub or a rotor)."""
+    conns = ctype.connections
+    if isinstance(conns, dict):
+        return conns
+    return {c: ("hub", "rotor") for c in conns}
+
+
 def find_config(name_or_path: str) -> Path:
     """A built-in configuration name (``configs/<name>.toml``) or a path to a TOML file."""
     path = Path(name_or_path)
@@ -251,10 +257,15 @@ def load_config(name_or_path: str, assumptions: dict | None = None) -> Configura
     except OSError as exc:
         raise ConfigError(f"cannot read {path}: {exc.strerror}") from None
     cfg = parse_config(data, source=str(path))
+    if cfg.name != path.stem:
+        raise ConfigError(f"{path.name}: name = {cfg.name!r} must equal the file stem "
+                          f"{path.stem!r} (a copy must be renamed, or it would overwrite "
+                          f"generated/{cfg.name}/)")
     if assumptions:
         for key, val in assumptions.items():
-            if key not in ASSUMPTIONS:
-                raise ConfigError(f"unknown assumption {key!r} (known: {', '.join(ASSUMPTIONS)})")
+            if key not in cfg.assumptions:
+                raise ConfigError(f"unknown assumption {key!r} for {cfg.name} "
+                                  f"(known: {', '.join(cfg.assumptions)})")
             cfg.assumptions[key] = bool(val)
     return cfg
 
@@ -277,14 +288,14 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                               f"(known: {', '.join(sorted(COMPONENT_TYPES))})")
         ctype = COMPONENT_TYPES[ctype_name]
         _no_unknown(table, {"type", "when"} | set(ctype.roles) | set(ctype.options)
-                    | set(ctype.connections), f"[components.{cname}]")
+                    | set(_connections(ctype)), f"[components.{cname}]")
         options = {}
         for opt, (default, allowed) in ctype.options.items():
             val = table.get(opt, default)
             if val not in allowed:
                 raise ConfigError(f"component {cname}: {opt} must be one of {', '.join(allowed)}")
             options[opt] = val
-        for conn in ctype.connections:
+        for conn in _connections(ctype):
             if conn not in table:
                 raise ConfigError(f"component {cname}: missing connection {conn!r}")
             options[conn] = check_identifier(table[conn], f"{cname}.{conn}")
@@ -303,49 +314,64 @@ def parse_config(data: dict, source: str = "") -> Configuration:
             raise ConfigError(f"component {cname}: 'when' names unknown assumption {when!r}")
         components[cname] = ComponentDecl(cname, ctype_name, params, when, options)
 
-    assumptions = {k: d for k, (d, _doc) in ASSUMPTIONS.items()}
+    # the assumptions a configuration has are those of its component types
+    own = {}
+    for c in components.values():
+        own.update(COMPONENT_TYPES[c.type].assumptions)
+    assumptions = {k: d for k, (d, _doc) in sorted(own.items())}
     for key, val in _expect_table(data.get("assumptions", {}), "[assumptions]").items():
-        if key not in ASSUMPTIONS:
-            raise ConfigError(f"unknown assumption {key!r} (known: {', '.join(ASSUMPTIONS)})")
+        if key not in own:
+            raise ConfigError(f"unknown assumption {key!r} (known: {', '.join(sorted(own))})")
         if not isinstance(val, bool):
             raise ConfigError(f"assumption {key!r} must be true or false")
         assumptions[key] = val
 
-    types = [c.type for c in components.values()]
-    for required in ("hub", "euler_bernoulli_beam"):
-        if types.count(required) != 1:
-            raise ConfigError(f"configuration needs exactly one component of type {required!r}")
-    if types.count("rotor") > 1 or types.count("torsion_shaft") > 1:
-        raise ConfigError("this version supports at most one rotor and one torsion shaft")
     for c in components.values():
-        for conn in COMPONENT_TYPES[c.type].connections:
+        for conn, allowed in _connections(COMPONENT_TYPES[c.type]).items():
             target = components.get(c.options[conn])
-            if target is None or target.type not in ("hub", "rotor"):
-                raise ConfigError(f"component {c.name}: {conn} must name a hub or rotor component")
+            if target is None or target.type not in allowed:
+                raise ConfigError(f"component {c.name}: {conn} must name a component of type "
+                                  f"{' or '.join(allowed)}")
 
     inputs = {}
     for iname, table in _expect_table(data.get("inputs", {}), "[inputs]").items():
         check_identifier(iname, "input name")
         table = _expect_table(table, f"[inputs.{iname}]")
-        _no_unknown(table, {"kind", "component"}, f"[inputs.{iname}]")
-        if table.get("kind") not in INPUT_KINDS:
-            raise ConfigError(f"input {iname}: unknown kind {table.get('kind')!r}")
-        if table.get("component") not in components:
+        _no_unknown(table, {"kind", "component", "when"}, f"[inputs.{iname}]")
+        comp = components.get(table.get("component"))
+        if comp is None:
             raise ConfigError(f"input {iname}: unknown component {table.get('component')!r}")
+        kinds = COMPONENT_TYPES[comp.type].input_kinds
+        if table.get("kind") not in kinds:
+            raise ConfigError(f"input {iname}: component {comp.name} takes "
+                              f"{', '.join(kinds) or 'no input'}, not {table.get('kind')!r}")
         inputs[iname] = dict(table)
-    if len(inputs) != 1:
-        raise ConfigError("this version supports exactly one input (a torque on the hub)")
+    if not inputs:
+        raise ConfigError("configuration needs at least one input")
 
     outputs = {}
     for oname, table in _expect_table(data.get("outputs", {}), "[outputs]").items():
         check_identifier(oname, "output name")
         table = _expect_table(table, f"[outputs.{oname}]")
-        _no_unknown(table, {"kind"}, f"[outputs.{oname}]")
-        if table.get("kind") not in OUTPUT_KINDS:
-            raise ConfigError(f"output {oname}: unknown kind {table.get('kind')!r}")
-        outputs[oname] = dict(table)
+        _no_unknown(table, {"kind", "component", "when"}, f"[outputs.{oname}]")
+        kind = table.get("kind")
+        offering = [c.name for c in components.values()
+                    if kind in COMPONENT_TYPES[c.type].offers
+                    and table.get("component", c.name) == c.name]
+        if len(offering) != 1:
+            known = sorted({k for c in components.values()
+                            for k in COMPONENT_TYPES[c.type].offers})
+            raise ConfigError(f"output {oname}: kind {kind!r} must be offered by exactly one "
+                              f"component (name it with component = ...; kinds offered: "
+                              f"{', '.join(known)})")
+        outputs[oname] = {"kind": kind, "component": offering[0]}
+        if "when" in table:
+            outputs[oname]["when"] = table["when"]
     if not outputs:
         raise ConfigError("configuration needs at least one output")
+    if set(inputs) & set(outputs):
+        raise ConfigError(f"name {sorted(set(inputs) & set(outputs))[0]!r} is both an input "
+                          "and an output")
 
     methods = {}
     for mname, table in _expect_table(data.get("methods", {}), "[methods]").items():
@@ -396,7 +422,10 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     if default not in psets:
         raise ConfigError(f"default_set {default!r} is not a parameter set")
 
-    cfg = Configuration(name=name, description=str(data.get("description", "")),
+    report = data.get("report")
+    if report is not None and not (isinstance(report, str) and re.fullmatch(r"[a-z0-9_]{1,40}", report)):
+        raise ConfigError("report must be a lower-case identifier")
+    cfg = Configuration(name=name, description=str(data.get("description", "")), report=report,
                         components=components, assumptions=assumptions, inputs=inputs,
                         outputs=outputs, parameter_sets=psets, default_set=default,
                         methods=methods, source=source, param_specs=specs, scaling=scaling)

@@ -1,18 +1,23 @@
-"""Ritz discretizations of the same energies: assumed modes and Hermite-cubic finite elements.
+"""Ritz discretizations of the same energies: assumed modes and finite elements.
 
-Both substitute w(x, t) = Σ φₖ(x) qₖ(t) into T and V of the assembled :class:`System` and apply
-Lagrange's equations,  d/dt ∂T/∂q̇ − ∂T/∂q + ∂V/∂q = Q.  The energies are quadratic, so this
-gives  M q̈ + K q = B u  with  M = ∂²(2T)/∂q̇², K = ∂²(2V)/∂q², B = ∂Q/∂u; the generalized
-coordinates are (θ, q₁, …, qₙ).
+Both substitute f(x, t) = Σ Nₖ(x) aₖ(t) into T and V of the assembled :class:`System` and apply
+Lagrange's equations,  d/dt ∂T/∂q̇ − ∂T/∂q + ∂V/∂q = Q.  The energies are quadratic, so
+M = ∂²(2T)/∂q̇², K = ∂²(2V)/∂q², on the local vector (rigid coordinates, field amplitudes).
+
+Everything that sits at a point — rigid bodies on coordinates, bodies and springs at field ends,
+inputs and outputs — is written once on the *point quantities* (coordinates, then ∂ᵏf/∂xᵏ at
+each field end, k < order/2) by :func:`point_model`; a method supplies only the selection
+matrix S that reads the point quantities from its own unknowns (M += Sᵀ M_pq S, B = Sᵀ G_pqᵀ,
+C = C_pq S).
 
 - assumed modes: φᵢ(x) = L ψᵢ(x/L), the cantilever modes of :mod:`.admissible` (Craig et al.
   1990, Appendix B: F1 = ∫ρA(R+x)² dx, F2ᵢ+F3ᵢ = 2∫ρA(R+x)φᵢ dx, F4ᵢ = ∫ρAφᵢ² dx,
-  F5ᵢ = ∫EIφᵢ''² dx). The ξ-integrals of the admissible functions are taken by 200-point
-  Gauss–Legendre quadrature (exact to rounding for the first 12 modes); the parameters stay
-  symbolic.
-- finite elements: on an element [xₑ, xₑ + h], w = N(ζ)·(w_a, w'_a, w_b, w'_b), ζ = (x − xₑ)/h,
-  with the Hermite cubics; element matrices are integrated symbolically in ζ, so they are exact
-  functions of (xₑ, h) and the parameters.
+  F5ᵢ = ∫EIφᵢ''² dx), ξ-integrals by 200-point Gauss–Legendre quadrature (exact to rounding for
+  the first 12 modes); the parameters stay symbolic.
+- finite elements: on [xₑ, xₑ + h], f = N(ζ)·a with ζ = (x − xₑ)/h: Hermite cubics (C¹, beams),
+  linear (C⁰, shafts); element matrices are exact functions of (xₑ, h) and the parameters. The
+  assembly rule (which end is clamped, which end *is* a rigid coordinate) is data
+  (:func:`fem_layout`) for a generic scatter-add.
 """
 from __future__ import annotations
 
@@ -24,68 +29,141 @@ import sympy as sp
 from .admissible import cantilever_mode, cantilever_roots, gauss_legendre
 from .components import System, t, x
 from .exact import xi
+from .variational import at_end
 
-zeta, x_e, h = sp.symbols("zeta x_e h", real=True)
+zeta, x_e, h = sp.symbols("ζ xₑ hₑ", real=True)   # names no parameter can have
 
-
-def _lagrange_matrices(system: System, w_t, w_xt, w_xx, velocities, coordinates):
-    """Substitute a discretization into T and V; return (density M, density K, point M)."""
-    w, theta = system.field, system.theta
-    thd = velocities[0]
-    vel = {sp.diff(w, x, t): w_xt, sp.diff(w, t): w_t, sp.diff(theta, t): thd}
-    T2 = sp.expand(2 * system.density_T.xreplace(vel))
-    V2 = sp.expand(2 * system.density_V.xreplace({sp.diff(w, x, 2): w_xx}))
-    P2 = sp.expand(2 * system.point_T.xreplace(vel))
-    M = sp.hessian(T2, velocities) / 2
-    K = sp.hessian(V2, coordinates[1:]) / 2
-    P = sp.hessian(P2, velocities) / 2
-    return M, K, P
+HERMITE = [1 - 3 * zeta ** 2 + 2 * zeta ** 3, h * (zeta - 2 * zeta ** 2 + zeta ** 3),
+           3 * zeta ** 2 - 2 * zeta ** 3, h * (-zeta ** 2 + zeta ** 3)]
+LINEAR = [1 - zeta, zeta]
 
 
-def _discrete(system: System, velocities, coordinates):
-    theta = system.theta
-    D2 = 2 * system.discrete_T.xreplace({sp.diff(theta, t): velocities[0]})
-    Md = sp.zeros(len(velocities))
-    Md[0, 0] = sp.diff(D2, velocities[0], 2) / 2
-    B = sp.zeros(len(velocities), 1)
-    u = system.inputs[0]
-    B[0, 0] = sp.diff(system.forces.get(theta, 0), u)
-    return Md, B
+def _velocity(expr):
+    return sp.diff(expr, t)
 
 
 @dataclass
+class PointModel:
+    """Bodies, springs, inputs and outputs on the point quantities (coordinates, field ends)."""
+    quantities: list       # [q(t) | f_x..(end, t)]
+    mass: sp.Matrix        # M_pq = ∂²(2T_points)/∂v²
+    stiffness: sp.Matrix   # K_pq = ∂²(2V_points)/∂p²
+    inputs: sp.Matrix      # G_pq (n_inputs × n_pq): δW = Σ u_j G_j · δp
+    outputs: sp.Matrix     # C_pq (n_outputs × n_pq): y = C_pq p
+
+
+def point_model(system: System) -> PointModel:
+    pqs = system.point_quantities()
+    vel = [sp.Dummy(f"v{i}") for i in range(len(pqs))]
+    pos = [sp.Dummy(f"p{i}") for i in range(len(pqs))]
+    T = system.discrete_T
+    V = system.discrete_V
+    for fld in system.fields:
+        for which in ("root", "tip"):
+            T += at_end(fld.point_T[which], fld.func, fld.end(which))
+            V += at_end(fld.point_V[which], fld.func, fld.end(which))
+    T2 = sp.expand(2 * T.xreplace({_velocity(q): v for q, v in zip(pqs, vel)}))
+    V2 = sp.expand(2 * V.xreplace(dict(zip(pqs, pos))))
+    for what, expr in (("kinetic", T2), ("potential", V2)):
+        left = [f for f in expr.atoms(sp.Function, sp.Derivative) if f.has(t)]
+        if left:
+            raise ValueError(f"point {what} energy depends on {left[0]}, which is not a point "
+                             "quantity (only f and f_x at field ends)")
+    M = sp.hessian(T2, vel) / 2
+    K = sp.hessian(V2, pos) / 2
+
+    def rows(exprs):
+        out = []
+        for e in exprs:
+            e = sp.expand(e)
+            r = [e.coeff(q) for q in pqs]
+            if sp.expand(e - sum(c * q for c, q in zip(r, pqs))) != 0:
+                raise ValueError(f"not linear in the point quantities: {e}")
+            out.append(r)
+        return sp.Matrix(len(out), len(pqs), lambda i, j: out[i][j])
+
+    G = rows([sum(c * pq for pq, c in inp.work.items()) for inp in system.inputs.values()])
+    C = rows([o.expr for o in system.outputs.values()])
+    return PointModel(pqs, M, K, G, C)
+
+
+def _field_matrices(system, fld, shapes, dshape, amplitudes):
+    """2T, 2V densities of one field with f = Σ Nₖ aₖ substituted; local vector = (q, a).
+
+    ``shapes[k]``: Nₖ(x); ``dshape(N, n)``: ∂ⁿN/∂xⁿ. Returns (M density, K density)."""
+    nc = len(system.coords)
+    qd = [sp.Dummy(f"qd{i}") for i in range(nc)]
+    qq = [sp.Dummy(f"q{i}") for i in range(nc)]
+    ad = [sp.Dummy(f"ad{i}") for i in range(amplitudes)]
+    aa = [sp.Dummy(f"a{i}") for i in range(amplitudes)]
+    f = fld.func
+
+    def subst(expr):
+        reps = {}
+        for d in sp.sympify(expr).atoms(sp.Derivative):
+            if d.expr == f:
+                kx = sum(n for v, n in d.variable_count if v == x)
+                kt = sum(n for v, n in d.variable_count if v == t)
+                if kt > 1:
+                    raise ValueError(f"{fld.name}: acceleration in an energy density")
+                amps = ad if kt else aa
+                reps[d] = sum(dshape(N, kx) * a for N, a in zip(shapes, amps))
+            elif d.expr in system.coords and d.derivative_count == 1:
+                reps[d] = qd[system.coords.index(d.expr)]
+        out = sp.sympify(expr).xreplace(reps)
+        out = out.xreplace({f: sum(N * a for N, a in zip(shapes, aa))})
+        return out.xreplace(dict(zip(system.coords, qq)))
+
+    T2 = sp.expand(2 * subst(fld.density_T))
+    V2 = sp.expand(2 * subst(fld.density_V))
+    return sp.hessian(T2, qd + ad) / 2, sp.hessian(V2, qq + aa) / 2
+
+
+# -- assumed modes ------------------------------------------------------------------------------
+@dataclass
 class RitzModel:
-    mass: sp.Matrix        # M, including the hub
+    mass: sp.Matrix        # M on (coordinates, q1..qn)
     stiffness: sp.Matrix   # K
-    input: sp.Matrix       # B (n×1)
-    outputs: dict          # name -> 1×n row
-    beam_mass: sp.Matrix   # the beam's share of M (for the report's F coefficients)
+    input: sp.Matrix       # B (n × n_inputs)
+    outputs: sp.Matrix     # C (n_outputs × n)
+    beam_mass: sp.Matrix   # the beam's share of M (the report's F coefficients)
     roots: tuple = ()
 
 
-def assumed_modes(system: System, outputs: dict, n: int, quadrature: int = 200) -> RitzModel:
-    if len(system.fields) != 1 or len(system.coords) != 1:
-        raise ValueError("assumed modes (cantilever functions) are derived for a hub and one beam")
-    L = system.length
+def assumed_modes_apply(system: System) -> str | None:
+    """None when cantilever assumed modes describe the system, else the reason they do not."""
+    if len(system.fields) != 1 or system.fields[0].order != 4 or \
+            not system.fields[0].clamped_root:
+        return "cantilever assumed modes describe one beam clamped to a rigid body"
+    return None
+
+
+def assumed_modes(system: System, points: PointModel, n: int, quadrature: int = 200) -> RitzModel:
+    reason = assumed_modes_apply(system)
+    if reason:
+        raise ValueError(reason)
+    beam = system.fields[0]
+    L = beam.length
     roots = cantilever_roots(n)
     psi = [[sp.Function(f"psi{i}_{k}")(xi) for k in range(3)] for i in range(n)]
-    qd = sp.symbols(f"thd qd1:{n + 1}")
-    q = sp.symbols(f"th q1:{n + 1}")
-    w_t = sum(L * psi[i][0] * qd[i + 1] for i in range(n))
-    w_xt = sum(psi[i][1] * qd[i + 1] for i in range(n))
-    w_xx = sum(psi[i][2] / L * q[i + 1] for i in range(n))
-    Md, Kd, Pd = _lagrange_matrices(system, w_t, w_xt, w_xx, list(qd), list(q))
+    shapes = [L * psi[i][0] for i in range(n)]
 
+    def dshape(N, k):
+        i = shapes.index(N)
+        if k > 2:
+            raise ValueError("assumed modes: derivatives above the second in an energy")
+        return psi[i][k] / L ** (k - 1)
+
+    Md, Kd = _field_matrices(system, beam, shapes, dshape, n)
     nodes, weights = gauss_legendre(quadrature)
-    table = {}
-    for i in range(n):
-        for k in range(3):
-            table[psi[i][k]] = cantilever_mode(roots[i], nodes, k)
+    table = {psi[i][k]: cantilever_mode(roots[i], nodes, k) for i in range(n) for k in range(3)}
     funcs = set(table)
 
     def integrate(expr):
         """L ∫₀¹ expr dξ, with x = Lξ; parameters kept symbolic."""
         expr = sp.expand(expr.subs(x, L * xi))
+        if expr == 0:
+            return sp.Integer(0)
         total = sp.Integer(0)
         for term in sp.Add.make_args(expr):
             coeff, shape = term.as_independent(xi, *funcs, as_Add=False)
@@ -100,137 +178,73 @@ def assumed_modes(system: System, outputs: dict, n: int, quadrature: int = 200) 
             total += coeff * sp.Float(float(weights @ values), 17)
         return L * total
 
-    def at_tip(expr):
-        expr = expr.subs(x, L)
-        reps = {f: sp.Float(float(cantilever_mode(roots[i], np.array([1.0]), k)[0]), 17)
-                for i in range(n) for k, f in enumerate(psi[i])}
-        return expr.xreplace({f.func(xi): v for f, v in reps.items()}).subs(xi, 1)
-
+    nc = len(system.coords)
+    S = sp.zeros(len(points.quantities), nc + n)
+    for i, pq in enumerate(points.quantities):
+        if pq in system.coords:
+            S[i, system.coords.index(pq)] = 1
+            continue
+        k = len(pq.func.__name__.partition("_")[2])
+        end = 1.0 if pq.args[0] == L else 0.0
+        for j in range(n):
+            val = float(cantilever_mode(roots[j], np.array([end]), k)[0])
+            S[i, nc + j] = sp.Float(val, 17) * L ** (1 - k)
     beam_M = Md.applyfunc(integrate)
-    K_full = sp.zeros(n + 1)
-    K_full[1:, 1:] = Kd.applyfunc(integrate)
-    Mdisc, B = _discrete(system, list(qd), list(q))
-    M = beam_M + Pd.applyfunc(at_tip) + Mdisc
-    outs = {}
-    for name, spec in outputs.items():
-        row = sp.zeros(1, n + 1)
-        if spec["kind"] == "hub_angle":
-            row[0] = 1
-        else:  # y(L) = (R + L)θ + Σ L ψᵢ(1) qᵢ
-            row[0] = system.frame_offset + L
-            for i in range(n):
-                row[i + 1] = L * sp.Float(float(cantilever_mode(roots[i], np.array([1.0]))[0]),
-                                          17)
-        outs[name] = row
-    return RitzModel(M, K_full, B, outs, beam_M, roots)
+    M = beam_M + S.T * points.mass * S
+    K = Kd.applyfunc(integrate) + S.T * points.stiffness * S
+    return RitzModel(M, K, S.T * points.inputs.T, points.outputs * S, beam_M, roots)
 
 
-HERMITE = [1 - 3 * zeta ** 2 + 2 * zeta ** 3, h * (zeta - 2 * zeta ** 2 + zeta ** 3),
-           3 * zeta ** 2 - 2 * zeta ** 3, h * (-zeta ** 2 + zeta ** 3)]
+# -- finite elements ----------------------------------------------------------------------------
+def finite_elements(system: System) -> dict:
+    """Element matrices of every field: {field: (Me, Ke)} on (coordinates, node a, node b),
+    exact in ζ — Hermite cubics for a beam (w, w' per node), linear for a shaft (φ)."""
+    out = {}
+    for fld in system.fields:
+        shapes = HERMITE if fld.order == 4 else LINEAR
+        n_amp = len(shapes)
+
+        def dshape(N, k):
+            return sp.diff(N, zeta, k) / h ** k
+
+        Md, Kd = _field_matrices(system, fld, shapes, dshape, n_amp)
+
+        def integrate(expr):
+            return sp.factor_terms(sp.expand(
+                h * sp.integrate(sp.expand(expr.subs(x, x_e + h * zeta)), (zeta, 0, 1))))
+
+        out[fld.name] = (Md.applyfunc(integrate), Kd.applyfunc(integrate))
+    return out
 
 
-@dataclass
-class ElementModel:
-    mass: sp.Matrix         # 5×5 beam element on (θ, w_a, w'_a, w_b, w'_b), in (x_e, h, params)
-    stiffness: sp.Matrix    # 4×4 on the beam element's nodal DOFs
-    tip_mass: sp.Matrix     # 3×3 on (θ, w_N, w'_N): point bodies at the beam tip
-    coord_mass: sp.Matrix   # rigid bodies on the coordinates (θ, ψ, ...)
-    coord_input: sp.Matrix  # generalized force on each coordinate per unit input
-    tip_output: sp.Expr     # coefficient of θ in y(L) = (R + L)θ + w_N
-    shaft_mass: sp.Matrix = None       # 2×2 linear torsion element, in (h, params)
-    shaft_stiffness: sp.Matrix = None
-    layout: dict = None     # coordinate names, frame index, shaft end coordinates
-
-
-LINEAR = [1 - zeta, zeta]
-
-
-def finite_element(system: System) -> ElementModel:
-    """Element matrices from the same energy densities, exact in ζ.
-
-    Beam: Hermite cubics (C¹); torsion shaft: linear elements (C⁰), whose end nodes are the
-    rigid coordinates the shaft is attached to (rotor ψ, hub θ).
-    """
-    qd = sp.symbols("thd qd1:5")
-    q = sp.symbols("th q1:5")
-    w_t = sum(N * v for N, v in zip(HERMITE, qd[1:]))
-    w_xt = sum(sp.diff(N, zeta) / h * v for N, v in zip(HERMITE, qd[1:]))
-    w_xx = sum(sp.diff(N, zeta, 2) / h ** 2 * v for N, v in zip(HERMITE, q[1:]))
-    Md, Kd, _ = _lagrange_matrices(system, w_t, w_xt, w_xx, list(qd), list(q))
-
-    def integrate(expr):
-        return sp.factor_terms(sp.expand(
-            h * sp.integrate(sp.expand(expr.subs(x, x_e + h * zeta)), (zeta, 0, 1))))
-
-    Me = Md.applyfunc(integrate)
-    Ke = Kd.applyfunc(integrate)
-    tq = sp.symbols("thd wN_t wNx_t")
-    w, theta = system.field, system.theta
-    vel = {sp.diff(w, x, t): tq[2], sp.diff(w, t): tq[1], sp.diff(theta, t): tq[0]}
-    P2 = sp.expand(2 * system.point_T.xreplace(vel).subs(x, system.length))
-    Pt = sp.hessian(P2, list(tq)) / 2
-
-    cd = sp.symbols(f"cd0:{len(system.coords)}")
-    D2 = sp.expand(2 * system.discrete_T.xreplace(
-        {sp.diff(c, t): v for c, v in zip(system.coords, cd)}))
-    Mc = sp.hessian(D2, list(cd)) / 2
-    u = system.inputs[0]
-    Bc = sp.Matrix([sp.diff(system.forces.get(c, 0), u) for c in system.coords])
-    layout = {"coords": [c.func.__name__ for c in system.coords],
-              "frame": system.coords.index(theta), "shaft": None}
-    shaft_M = shaft_K = None
-    shafts = [f for f in system.fields if f.order == 2]
-    if shafts:
-        sh = shafts[0]
-        sd, sq = sp.symbols("sd0:2"), sp.symbols("sq0:2")
-        f_t = sum(N * v for N, v in zip(LINEAR, sd))
-        f_x = sum(sp.diff(N, zeta) / h * v for N, v in zip(LINEAR, sq))
-        T2 = sp.expand(2 * sh.density_T.xreplace({sp.diff(sh.func, t): f_t}))
-        V2 = sp.expand(2 * sh.density_V.xreplace({sp.diff(sh.func, x): f_x}))
-        shaft_M = (sp.hessian(T2, list(sd)) / 2).applyfunc(
-            lambda e: sp.factor_terms(h * sp.integrate(e, (zeta, 0, 1))))
-        shaft_K = (sp.hessian(V2, list(sq)) / 2).applyfunc(
-            lambda e: sp.factor_terms(h * sp.integrate(e, (zeta, 0, 1))))
-        ends = {which: None for which in ("root", "tip")}
-        for c, (fld, which) in system.identified.items():
-            if fld is sh:
-                ends[which] = system.coords.index(c)
-        if None in ends.values():
-            raise ValueError("a torsion shaft must have both ends attached to rigid bodies")
-        layout["shaft"] = ends
-    return ElementModel(Me, Ke, Pt, Mc, Bc, system.frame_offset + system.length,
-                        shaft_M, shaft_K, layout)
-
-
-def lumped_model(system: System):
-    """M q̈ + K q = B u of a system of rigid bodies and springs only (no continuum left):
-    M = ∂²(2T)/∂q̇², K = ∂²(2V)/∂q², B = ∂Q/∂u — Lagrange's equations on the coordinates."""
-    if system.fields:
-        raise ValueError("lumped_model is for systems without continua")
-    qd = sp.symbols(f"qd0:{len(system.coords)}")
-    q = sp.symbols(f"q0:{len(system.coords)}")
-    vel = {sp.diff(c, t): v for c, v in zip(system.coords, qd)}
-    T2 = sp.expand(2 * system.discrete_T.xreplace(vel))
-    V2 = sp.expand(2 * system.discrete_V.xreplace(dict(zip(system.coords, q))))
-    M = sp.hessian(T2, list(qd)) / 2
-    K = sp.hessian(V2, list(q)) / 2
-    u = system.inputs[0]
-    B = sp.Matrix([sp.diff(system.forces.get(c, 0), u) for c in system.coords])
-    return M, K, B
-
-
-def lumped_outputs(system: System, outputs: dict) -> sp.Matrix:
-    """Output rows of a lumped model on its coordinates: hub angle, tip y (end of the chain)."""
-    q = sp.symbols(f"q0:{len(system.coords)}")
-    sub = dict(zip(system.coords, q))
-    rows = []
-    for name, spec in outputs.items():
-        if spec["kind"] == "hub_angle":
-            expr = system.hub_frame[0]
-        elif spec["kind"] == "tip_position" and system.link_end is not None:
-            expr = system.link_end[0]
+def fem_layout(system: System, parameters: list) -> dict:
+    """The assembly rule as data: coordinates, per field its node DOFs, the parameter index of
+    its length and what each end is (clamped, a rigid coordinate, or free); the point
+    quantities as (coordinate index) or (field, end, k)."""
+    coords = [c.func.__name__ for c in system.coords]
+    fields = []
+    for fld in system.fields:
+        ends = {}
+        for which in ("root", "tip"):
+            ident = [system.coords.index(q) for q, (g, w) in system.identified.items()
+                     if g is fld and w == which]
+            if ident:
+                ends[which] = {"kind": "coordinate", "index": ident[0]}
+            elif which == "root" and fld.clamped_root:
+                ends[which] = {"kind": "clamped"}
+            else:
+                ends[which] = {"kind": "free"}
+        fields.append({"name": fld.name, "node_dofs": fld.end_quantities,
+                       "length": parameters.index(str(fld.length)), **ends})
+    pqs = []
+    for pq in system.point_quantities():
+        if pq in system.coords:
+            pqs.append({"coordinate": system.coords.index(pq)})
         else:
-            raise ValueError(f"output {name}: not defined for this lumped model")
-        expr = sp.expand(expr.xreplace(sub))
-        rows.append([expr.coeff(v) for v in q])
-    return sp.Matrix(rows)
+            name, _, xs = pq.func.__name__.partition("_")
+            fld = system.field_named(name)
+            pqs.append({"field": name, "end": "root" if pq.args[0] == 0 else "tip",
+                        "k": len(xs)})
+            if len(xs) >= fld.end_quantities:
+                raise ValueError(f"{pq} is not a nodal quantity of {name}")
+    return {"coordinates": coords, "fields": fields, "point_quantities": pqs}

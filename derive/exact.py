@@ -29,9 +29,11 @@ import sympy as sp
 from .components import System, t, x
 from .variational import EquationsOfMotion, boundary_order
 
-lam = sp.Symbol("lam", positive=True)
-xi = sp.Symbol("xi", real=True)
-s = sp.Symbol("s")
+# Internal symbols carry names no parameter can have (identifiers are ASCII), so a parameter
+# called ``lam`` or ``xi`` can never be confused with them.
+lam = sp.Symbol("λ", positive=True)
+xi = sp.Symbol("ξ", real=True)
+s = sp.Symbol("𝑠")
 
 
 def scaled_basis(order: int = 4, kind: str = "real", arg=lam):
@@ -65,10 +67,11 @@ class FieldSolution:
 
 @dataclass
 class ExactModel:
-    """M(λ) z = b U, plus output rows, the mode bases and the modal kinetic energy."""
+    """M(λ) z = B U, output rows C, input-work rows G, mode bases, modal kinetic energy."""
     matrix: sp.Matrix            # n×n, entries in λ and parameters
-    rhs: sp.Matrix               # n×1, coefficient of U
+    rhs: sp.Matrix               # n×m, coefficient of the input amplitudes U
     outputs: dict                # name -> 1×n row  (output = row · z)
+    input_rows: dict             # name -> 1×n row  (the point quantity the input works on)
     unknowns: list               # names of z
     fields: dict                 # field name -> FieldSolution
     kinetic_density: sp.Expr     # 2T per unit ξ (all fields) for a mode, velocities → amplitudes
@@ -96,7 +99,7 @@ def _coefficient_pair(field_eq, func):
     return top.derivative_count, a, b
 
 
-def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> ExactModel:
+def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
     system = eom.system
     if not system.fields:
         raise ValueError("no continuum left (rigid/lumped parts only): use lumped_model()")
@@ -111,7 +114,7 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
     else:
         s2 = sp.simplify(a_r * lam ** 2 / (b_r * ref.length ** 2))
     omega2 = -s2
-    U = sp.Symbol("U")
+    U = [sp.Symbol(f"U_{name}") for name in system.inputs]
 
     solutions, z_syms, unknowns = {}, [], []
     start = 0
@@ -180,7 +183,7 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
                 else:
                     reps[d] = s ** kt * field_value(fname, k, base.args[0])
         out = expr.xreplace(reps)
-        reps = {u: U for u in system.inputs}
+        reps = {inp.symbol: Uj for inp, Uj in zip(system.inputs.values(), U)}
         reps.update({q: amplitude[q] for q in system.coords})
         for f in out.atoms(sp.Function):
             if len(f.args) == 2 and f.args[1] == t:
@@ -204,37 +207,28 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
             raise ValueError("odd powers of s in a boundary row (damping is not supported here)")
         coeffs = [r.coeff(z) for z in z_syms]
         rest = sp.expand(r - sum(cf * z for cf, z in zip(coeffs, z_syms)))
-        b = -rest.coeff(U)
-        if sp.expand(rest + b * U) != 0:
+        b = [-rest.coeff(Uj) for Uj in U]
+        if sp.expand(rest + sum(bj * Uj for bj, Uj in zip(b, U))) != 0:
             raise ValueError(f"boundary row is not linear in the unknowns: {r}")
-        deg = max(_lambda_degree(e) for e in coeffs + [b])
+        deg = max(_lambda_degree(e) for e in coeffs + b)
         scale = (1 + lam) ** deg
         # No simplify(): it would fold e^{-λ} factors into e^{+λ} (overflow for large λ).
         M_rows.append([sp.expand(cf) / scale for cf in coeffs])
-        b_rows.append(sp.expand(b) / scale)
+        b_rows.append([sp.expand(bj) / scale for bj in b])
         degrees.append(deg)
     matrix, rhs = sp.Matrix(M_rows), sp.Matrix(b_rows)
 
-    out_rows = {}
-    for name, spec in outputs.items():
-        theta = system.hub_frame[0]
-        if spec["kind"] == "hub_angle":
-            expr = amplitude[theta]
-        elif spec["kind"] == "rotor_angle":
-            psi = next((q for q in system.coords if q.func.__name__ == "psi"), None)
-            if psi is None:   # a rigid shaft: the rotor moves with the hub
-                psi = next(v for k, v in system.aliases.items() if k.func.__name__ == "psi")
-            expr = amplitude[psi]
-        elif spec["kind"] == "tip_position" and beam is None:   # rigid arm: (R + L)Θ
-            L, offset = system.rigid_arm
-            expr = (offset + L) * amplitude[theta]
-        elif spec["kind"] == "tip_position":   # y(L) = (R + L)Θ + W(L)
-            expr = field_value(beam.name, 0, beam.length) + beam.frame_displacement(
-                beam.length).subs(beam.frame[0], amplitude[beam.frame[0]])
-        else:
-            raise ValueError(spec["kind"])
-        expr = sp.expand(expr)
-        out_rows[name] = sp.Matrix([[expr.coeff(z) for z in z_syms]])
+    def row(expr):
+        """Coefficients in z of a linear expression of point quantities (outputs, inputs)."""
+        val = sp.expand(harmonic(sp.sympify(expr)))
+        r = sp.Matrix([[val.coeff(z) for z in z_syms]])
+        if sp.expand(val - (r * sp.Matrix(z_syms))[0]) != 0:
+            raise ValueError(f"not linear in the point quantities: {expr}")
+        return r
+
+    out_rows = {name: row(out.expr) for name, out in system.outputs.items()}
+    in_rows = {name: row(sum(c * pq for pq, c in inp.work.items()))
+               for name, inp in system.inputs.items()}
 
     # Modal kinetic energy: velocities replaced by the mode's amplitudes.
     dens_total, lumped = sp.Integer(0), sp.Integer(0)
@@ -250,7 +244,7 @@ def derive_exact(eom: EquationsOfMotion, outputs: dict, basis: str = "real") -> 
         lumped += 2 * fld.point_T["root"].xreplace(v).subs(x, 0)
     lumped += 2 * system.discrete_T.xreplace(vel)
     rigid_mass = _rigid_modal_mass(system)
-    return ExactModel(matrix, rhs, out_rows, unknowns, solutions, sp.expand(dens_total),
+    return ExactModel(matrix, rhs, out_rows, in_rows, unknowns, solutions, sp.expand(dens_total),
                       sp.expand(lumped), omega2, rigid_mass, degrees)
 
 
@@ -269,16 +263,28 @@ def _rigid_modal_mass(system: System):
     """2T when every rigid coordinate turns at unit rate and no field deforms elastically.
 
     Torsion fields turn rigidly with their ends (φ̇ = 1), beams ride their frame (ẇ = 0)."""
-    rig = {sp.diff(q, t): 1 for q in system.coords}
+    rig = {sp.diff(q, t): system.rigid_rate[q] for q in system.coords}
     total = 2 * system.discrete_T.xreplace(rig)
     for fld in system.fields:
         v = dict(rig)
-        elastic = 0 if fld.frame is not None else 1
-        v.update({sp.diff(fld.func, x, t): 0, sp.diff(fld.func, t): elastic})
+        v.update({sp.diff(fld.func, x, t): 0, sp.diff(fld.func, t): fld.rigid_value})
         total += sp.integrate(2 * fld.density_T.xreplace(v), (x, 0, fld.length))
         total += 2 * fld.point_T["tip"].xreplace(v).subs(x, fld.length)
         total += 2 * fld.point_T["root"].xreplace(v).subs(x, 0)
     return sp.expand(total)
+
+
+def rigid_values(system: System, expr) -> sp.Expr:
+    """A linear expression of point quantities in the rigid-body mode at unit rate: every
+    coordinate at its rigid rate, beams riding their frame (w ≡ 0), shafts turned (φ ≡ 1)."""
+    expr = sp.sympify(expr)
+    reps = {q: system.rigid_rate[q] for q in system.coords}
+    for f in expr.atoms(sp.Function):
+        if len(f.args) == 2 and f.args[1] == t and f not in reps:
+            fname, k = boundary_order(f)
+            fld = system.field_named(fname)
+            reps[f] = fld.rigid_value if k == 0 else 0
+    return sp.expand(expr.xreplace(reps))
 
 
 def _lambda_degree(expr) -> int:

@@ -1,9 +1,10 @@
-"""One configuration, derived by every method: the data object handed to the templates.
+"""One configuration, derived by every method: the functions and the metadata of the contract.
 
 ``derive_configuration(cfg)`` runs Hamilton's principle on the assembled components and returns
-a :class:`Derivation` whose :class:`FunctionSpec` entries are plain SymPy expressions with named
-inputs; the templates turn each into a CasADi Function (the contract between derive/ and
-templates/, like acados' JSON layout).
+a :class:`Derivation`: :class:`FunctionSpec` entries (plain SymPy expressions with named inputs,
+which the templates print as CasADi Functions) and ``meta``, the JSON-able description of
+everything a consumer needs — parameters with units and constraints, inputs, outputs, states,
+methods available and their sizes, the FEM assembly rule (like acados' JSON layout).
 """
 from __future__ import annotations
 
@@ -11,10 +12,13 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+from ..runtime.errors import ConfigError
 from .components import build_system
 from .config import Configuration
-from .discretize import assumed_modes, finite_element, h, x_e
-from .exact import derive_exact, lam, xi
+from .discretize import (assumed_modes, assumed_modes_apply, fem_layout, finite_elements, h,
+                         point_model, x_e)
+from .exact import derive_exact, lam, rigid_values, xi
+from .metadata import metadata
 from .variational import hamilton
 
 
@@ -33,12 +37,13 @@ class Derivation:
     config: Configuration
     parameters: list          # names, order of p
     param_symbols: list
-    equations: object         # EquationsOfMotion
+    system: object
+    equations: object         # EquationsOfMotion (None without continua)
     exact: object
     assumed: object
-    element: object
+    points: object
     functions: list           # [FunctionSpec]
-    dims: dict
+    meta: dict
 
 
 def _complex_parts(matrix: sp.Matrix, a, b):
@@ -52,98 +57,135 @@ def _complex_parts(matrix: sp.Matrix, a, b):
     return sp.Matrix(*shape, re), sp.Matrix(*shape, im)
 
 
-def derive_configuration(cfg: Configuration) -> Derivation:
-    system = build_system(cfg)
-    eom = hamilton(system)
-    ex = derive_exact(eom, cfg.outputs)
-    ex_c = derive_exact(eom, cfg.outputs, basis="complex")   # for complex λ (zeros)
-    n_am = int(cfg.method_option("assumed_modes", "max_modes", 12))
-    # cantilever admissible functions describe one beam on a hub; other chains use FEM
-    am = assumed_modes(system, cfg.outputs, n_am) if len(system.fields) == 1 else None
-    el = finite_element(system)
+def _stack(rows: dict, width: int) -> sp.Matrix:
+    return sp.Matrix.vstack(*rows.values()) if rows else sp.zeros(0, width)
 
+
+def derive_configuration(cfg: Configuration) -> Derivation:
+    try:
+        return _derive(cfg)
+    except ValueError as exc:
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError(f"{cfg.name}: {exc}") from None
+
+
+def _derive(cfg: Configuration) -> Derivation:
+    system = build_system(cfg)
     names = cfg.parameters
     psyms = [system.symbols[n] for n in names]
-    out_names = list(cfg.outputs)
-    C_exact = sp.Matrix.vstack(*[ex.outputs[o] for o in out_names])
-    a, b = sp.symbols("lam_re lam_im", real=True)
-    lam_c = sp.Symbol("lam")
+    P = ("p", psyms)
+    points = point_model(system)
+    functions = [FunctionSpec(
+        "point_model", "Bodies, springs, inputs and outputs on the point quantities: M, K "
+        "(2T, 2V Hessians), G (δW = u·G δp), C (y = C p).", [P],
+        [("M", points.mass), ("K", points.stiffness), ("G", points.inputs),
+         ("C", points.outputs)])]
+    methods = {}
+    eom = ex = am = None
+    n_am = int(cfg.method_option("assumed_modes", "max_modes", 12))
+    if system.fields:
+        eom = hamilton(system)
+        ex = derive_exact(eom)
+        ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
+        functions += _exact_functions(system, ex, ex_c, P)
+        methods["exact"] = {"n": 0}
+        methods["system_modes"] = {"n": int(cfg.method_option("system_modes", "modes", 4))}
+        for fname, (Me, Ke) in finite_elements(system).items():
+            functions.append(FunctionSpec(
+                f"fem_{fname}", f"Element of field {fname} on [x_e, x_e + h]: Me, Ke on "
+                "(coordinates, node a, node b).", [("x_e", [x_e]), ("h", [h]), P],
+                [("Me", Me), ("Ke", Ke)]))
+        methods["fem"] = {"n": int(cfg.method_option("fem", "elements", 6))}
+        if assumed_modes_apply(system) is None:
+            am = assumed_modes(system, points, n_am)
+            functions.append(FunctionSpec(
+                "assumed_modes", f"M, K, B, C of the {n_am}-cantilever-mode Ritz model "
+                "(coordinates, q1..qn).", [P],
+                [("M", am.mass), ("K", am.stiffness), ("B", am.input), ("C", am.outputs),
+                 ("M_beam", am.beam_mass)]))
+            methods["assumed_modes"] = {"n": int(cfg.method_option("assumed_modes", "modes", 4)),
+                                        "max": n_am,
+                                        "cantilever_roots": [float(r) for r in am.roots]}
+    else:
+        methods["lumped"] = {"n": 0}
+    if cfg.scaling is not None:
+        functions += _scaling_functions(cfg, names)
+    layout = fem_layout(system, names)
+    meta = metadata(cfg, system, names, ex, methods, layout,
+                    unavailable={"assumed_modes": assumed_modes_apply(system)} if am is None
+                    else {})
+    return Derivation(cfg, names, psyms, system, eom, ex, am, points, functions, meta)
+
+
+def _exact_functions(system, ex, ex_c, P):
+    n = ex.matrix.shape[0]
+    lam_c = sp.Symbol("λc")
+    a, b = sp.symbols("λr λi", real=True)
+    C = _stack(ex.outputs, n)
+    G = _stack(ex.input_rows, n)
+    C_c = _stack(ex_c.outputs, n)
     Mr, Mi = _complex_parts(ex_c.matrix, a, b)
     br, bi = _complex_parts(ex_c.rhs, a, b)
-    Cr, Ci = _complex_parts(sp.Matrix.vstack(*[ex_c.outputs[o] for o in out_names]), a, b)
-    n = ex.matrix.shape[0]
+    Cr, Ci = _complex_parts(C_c, a, b)
     z = sp.symbols(f"z0:{n}")
-    kin_d = ex.kinetic_density.subs({sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)})
-    kin_l = ex.kinetic_lumped.subs({sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)})
+    zmap = {sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)}
+    kin_d = ex.kinetic_density.subs(zmap)
+    kin_l = ex.kinetic_lumped.subs(zmap)
     rates = sp.Matrix([sp.diff(sol.wavenumber, lam) for sol in ex.fields.values()])
-
-    functions = [
+    L = ("lam", [lam_c])
+    sub = {lam: lam_c}
+    out = [
         FunctionSpec("characteristic",
-                     "Boundary matrix M(λ), its λ-derivative (AD) and input column b: M z = b U.",
-                     [("lam", [lam_c]), ("p", psyms)],
-                     [("M", ex.matrix.subs(lam, lam_c)), ("b", ex.rhs.subs(lam, lam_c)),
-                      ("C", C_exact.subs(lam, lam_c)), ("rates", rates.subs(lam, lam_c))],
+                     "Boundary matrix M(λ), input columns B (M z = B U), output rows C "
+                     "(y = C z), input-work rows G, phase rates dΛ/dλ of the fields, dM/dλ.",
+                     [L, P], [("M", ex.matrix.subs(sub)), ("B", ex.rhs.subs(sub)),
+                              ("C", C.subs(sub)), ("G", G.subs(sub)),
+                              ("rates", rates.subs(sub))],
                      [("dM", "M", "lam")]),
         FunctionSpec("characteristic_complex",
-                     "Re/Im of M, b, C at complex λ = lam_re + i lam_im (exponential basis, "
+                     "Re/Im of M, B, C at complex λ = lam_re + i lam_im (exponential basis, "
                      "bounded in the first quadrant), and ∂/∂lam_re.",
-                     [("lam_re", [a]), ("lam_im", [b]), ("p", psyms)],
-                     [("M_re", Mr), ("M_im", Mi), ("b_re", br), ("b_im", bi),
+                     [("lam_re", [a]), ("lam_im", [b]), P],
+                     [("M_re", Mr), ("M_im", Mi), ("B_re", br), ("B_im", bi),
                       ("C_re", Cr), ("C_im", Ci)],
                      [("dM_re", "M_re", "lam_re"), ("dM_im", "M_im", "lam_re"),
                       ("dC_re", "C_re", "lam_re"), ("dC_im", "C_im", "lam_re"),
-                      ("db_re", "b_re", "lam_re"), ("db_im", "b_im", "lam_re")]),
-        FunctionSpec("mode_basis",
-                     "Rows Y, Y', Y'', Y''' (d/dx) of the beam's basis functions at ξ; frame R + Lξ.",
-                     [("xi", [xi]), ("lam", [lam_c]), ("p", psyms)],
-                     [("basis", ex.basis.subs(lam, lam_c)), ("frame", sp.Matrix([ex.frame]))]),
-    ] + [
-        FunctionSpec(f"mode_basis_{name}",
-                     f"Rows F, F' (d/dx) of the basis of field {name} at ξ = x/L_{name}.",
-                     [("xi", [xi]), ("lam", [lam_c]), ("p", psyms)],
-                     [("basis", sol.basis.subs(lam, lam_c))])
-        for name, sol in ex.fields.items() if name != system.beam.name
-    ] + [
-        FunctionSpec("modal_kinetic",
-                     "2T of a mode z: density per unit ξ, and hub + point bodies.",
-                     [("xi", [xi]), ("lam", [lam_c]), ("z", list(z)), ("p", psyms)],
-                     [("density", sp.Matrix([kin_d.subs(lam, lam_c)])),
-                      ("lumped", sp.Matrix([kin_l.subs(lam, lam_c)]))]),
-        FunctionSpec("frequency", "ω²(λ) from the field equation: ω² = λ⁴ EI / (ρA L⁴).",
-                     [("lam", [lam_c]), ("p", psyms)],
-                     [("omega2", sp.Matrix([ex.omega_squared.subs(lam, lam_c)]))]),
-        FunctionSpec("rigid_mode", "2T of the rigid rotation θ̇ = 1 (modal mass of mode 0).",
-                     [("p", psyms)], [("mass", sp.Matrix([ex.rigid_modal_mass]))]),
-        FunctionSpec("fem_element",
-                     "Hermite-cubic beam element on [x_e, x_e+h]: Me (θ, w_a, w'_a, w_b, w'_b), "
-                     "Ke; tip bodies (θ, w_N, w'_N); rigid bodies and input on the coordinates; "
-                     "tip-output θ coefficient.",
-                     [("x_e", [x_e]), ("h", [h]), ("p", psyms)],
-                     [("Me", el.mass), ("Ke", el.stiffness), ("Mtip", el.tip_mass),
-                      ("Mc", el.coord_mass), ("Bc", el.coord_input),
-                      ("tip_frame", sp.Matrix([el.tip_output]))]),
+                      ("dB_re", "B_re", "lam_re"), ("dB_im", "B_im", "lam_re")]),
     ]
-    if el.shaft_mass is not None:
-        functions.append(FunctionSpec(
-            "fem_shaft_element", "Linear torsion element of length h: Me, Ke on (φ_a, φ_b).",
-            [("h", [h]), ("p", psyms)], [("Me", el.shaft_mass), ("Ke", el.shaft_stiffness)]))
-    if am is not None:
-        C_am = sp.Matrix.vstack(*[am.outputs[o] for o in out_names])
-        functions.append(FunctionSpec(
-            "assumed_modes",
-            f"M, K, B, C of the {n_am}-cantilever-mode Ritz model (θ, q1..q{n_am}).",
-            [("p", psyms)],
-            [("M", am.mass), ("K", am.stiffness), ("B", am.input), ("C", C_am),
-             ("M_beam", am.beam_mass)]))
-    dims = {"n_params": len(names), "n_exact": n, "n_outputs": len(out_names),
-            "n_basis": 4, "max_modes": n_am,
-            "modes": int(cfg.method_option("assumed_modes", "modes", 4)),
-            "elements": int(cfg.method_option("fem", "elements", 6)),
-            "system_modes": int(cfg.method_option("system_modes", "modes", 4)),
-            "outputs": out_names, "unknowns": ex.unknowns,
-            "fields": {name: list(sol.slice) for name, sol in ex.fields.items()},
-            "beam": system.beam.name, "layout": el.layout,
-            "output_kinds": [cfg.outputs[o]["kind"] for o in out_names],
-            "has_assumed_modes": am is not None,
-            "cantilever_roots": [float(r) for r in am.roots] if am is not None else []}
-    return Derivation(cfg, names, psyms, eom, ex, am, el, functions, dims)
+    for name, sol in ex.fields.items():
+        out.append(FunctionSpec(
+            f"mode_basis_{name}", f"Rows F, F', ... (d/dx) of the basis of field {name} at "
+            f"ξ = x/L; frame offset (R + Lξ for a beam riding a hub, else 0).",
+            [("xi", [xi]), L, P], [("basis", sol.basis.subs(sub)),
+                                    ("frame", sp.Matrix([sol.frame]))]))
+    out += [
+        FunctionSpec("modal_kinetic", "2T of a mode z: density per unit ξ, and point bodies.",
+                     [("xi", [xi]), L, ("z", list(z)), P],
+                     [("density", sp.Matrix([kin_d.subs(sub)])),
+                      ("lumped", sp.Matrix([kin_l.subs(sub)]))]),
+        FunctionSpec("frequency", "ω²(λ) from the reference field equation.",
+                     [L, P], [("omega2", sp.Matrix([ex.omega_squared.subs(sub)]))]),
+        FunctionSpec("rigid_mode", "2T of the rigid-body motion at unit rate, and the outputs "
+                     "and input-work rows in it.", [P],
+                     [("mass", sp.Matrix([ex.rigid_modal_mass])),
+                      ("C", sp.Matrix([rigid_values(system, o.expr)
+                                       for o in system.outputs.values()])),
+                      ("G", sp.Matrix([rigid_values(system, sum(c * q for q, c in i.work.items()))
+                                       for i in system.inputs.values()]))]),
+    ]
+    return out
+
+
+def _scaling_functions(cfg, names):
+    g = [sp.Symbol(grp.name, positive=True) for grp in cfg.scaling.groups]
+    phys = cfg.scaling.to_physical(dict(zip([grp.name for grp in cfg.scaling.groups], g)))
+    p = [sp.Symbol(n, positive=True) for n in names]
+    values = {n: v for n, v in zip(names, p)}
+    groups = cfg.scaling.to_groups(values)
+    return [FunctionSpec("groups_to_physical", "The normalized physical parameter vector of a "
+                         "set of dimensionless groups.", [("g", g)],
+                         [("p", sp.Matrix([sp.nsimplify(phys.get(n, 0)) for n in names]))]),
+            FunctionSpec("physical_to_groups", "The dimensionless groups of a parameter vector.",
+                         [("p", p)], [("g", sp.Matrix([groups[grp.name]
+                                                       for grp in cfg.scaling.groups]))])]

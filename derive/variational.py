@@ -25,12 +25,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .components import Field, System, t, x
-
-
-def boundary_function(k: int, name: str = "w"):
-    """The sympy function standing for ∂ᵏf/∂xᵏ at an end: w, w_x, w_xx, ..., phi_x, ..."""
-    return sp.Function(name if k == 0 else name + "_" + "x" * k, real=True)
+from .components import Field, System, boundary_function, t, x
 
 
 def boundary_order(f) -> tuple[str, int]:
@@ -115,19 +110,20 @@ def _coordinate_equation(system: System, i: int, q) -> sp.Expr:
         if integrand != 0:
             E += sp.Integral(integrand, (x, 0, fld.length))
         for which in ("root", "tip"):
-            point = fld.point_T[which]
+            point = fld.point_T[which] - fld.point_V[which]
             part = jet.partial(point, f"q{i}") - sp.diff(jet.partial(point, f"qd{i}"), t)
             E += sp.expand(at_end(part, fld.func, fld.end(which)))
     jetq = _Jet(sp.Function("_none")(x, t), system.coords)
     disc = system.discrete_T - system.discrete_V
     E += jetq.partial(disc, f"q{i}") - sp.diff(jetq.partial(disc, f"qd{i}"), t)
-    return E + system.forces.get(q, 0)
+    return E + system.forces().get(q, 0)
 
 
 def hamilton(system: System) -> EquationsOfMotion:
     """Apply Hamilton's principle to an assembled :class:`System`."""
     field_eqs, bcs = {}, []
     raw = {q: _coordinate_equation(system, i, q) for i, q in enumerate(system.coords)}
+    forces = system.forces()
     for fld in system.fields:
         f = fld.func
         jet = _Jet(f, system.coords)
@@ -142,7 +138,7 @@ def hamilton(system: System) -> EquationsOfMotion:
         name = fld.name
         for which, sign in (("root", -1), ("tip", +1)):
             end = fld.end(which)
-            point = fld.point_T[which]
+            point = fld.point_T[which] - fld.point_V[which]
             pf = jet.partial(point, "f") - D(jet.partial(point, "f_t"), t)
             pfx = jet.partial(point, "f_x") - D(jet.partial(point, "f_xt"), t)
             if which == "root" and fld.clamped_root:
@@ -152,9 +148,10 @@ def hamilton(system: System) -> EquationsOfMotion:
                                              boundary_function(1, name)(end, t)))
                 continue
             if fld.order == 4:
-                bcs.append(BoundaryCondition(name, end, "natural", name + "_x",
-                                             sp.expand(at_end(sign * P_fx + pfx, f, end))))
-            expr = sp.expand(at_end(sign * P_f + pf, f, end))
+                bcs.append(BoundaryCondition(
+                    name, end, "natural", name + "_x",
+                    sp.expand(at_end(sign * P_fx + pfx, f, end) + forces.get(fld.at(which, 1), 0))))
+            expr = sp.expand(at_end(sign * P_f + pf, f, end) + forces.get(fld.at(which, 0), 0))
             for q, (g, gend) in system.identified.items():
                 if g is fld and gend == which:
                     expr = expr + raw[q]

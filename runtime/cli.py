@@ -18,9 +18,10 @@ import sys
 
 import numpy as np
 
-from ..derive.config import ConfigError, load_config
+from .errors import BuildError, ConfigError
 
-OUTPUT_ALIASES = {"hub": "theta", "theta": "theta", "tip": "tip"}
+# --output accepts an output's name, or the kind of one: hub (hub_angle), tip (tip_position)
+OUTPUT_KINDS = {"hub": "hub_angle", "tip": "tip_position", "rotor": "rotor_angle"}
 
 
 class UsageError(Exception):
@@ -40,11 +41,13 @@ def _common(sp):
     sp.add_argument("--assume", action="append", default=[], metavar="FLAG=true|false",
                     help="override an assumption (repeatable)")
     sp.add_argument("--method", default="exact",
-                    choices=["exact", "assumed_modes", "system_modes", "fem"])
+                    choices=["exact", "assumed_modes", "system_modes", "fem", "lumped"])
     sp.add_argument("--modes", type=int, default=None,
                     help="number of assumed/system modes, or of elements for fem")
     sp.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
     sp.add_argument("--json", action="store_true", help="machine-readable output")
+    sp.add_argument("--input", default=None, metavar="NAME",
+                    help="input column (default: the configuration's first input)")
 
 
 def build_parser():
@@ -61,14 +64,16 @@ def build_parser():
                    help="cross-check the exact root count against an FEM of the same energies")
     z = sub.add_parser("zeros", help="transmission zeros")
     _common(z)
-    z.add_argument("--output", default="tip", choices=sorted(OUTPUT_ALIASES))
+    z.add_argument("--output", default="tip", metavar="NAME",
+                   help="an output name, or hub / tip (the hub-angle / tip-position output)")
     z.add_argument("-k", type=int, default=4)
     m = sub.add_parser("modes", help="system mode shapes (rigid mode first)")
     _common(m)
     m.add_argument("-k", type=int, default=4)
     b = sub.add_parser("bode", help="frequency response")
     _common(b)
-    b.add_argument("--output", default="tip", choices=sorted(OUTPUT_ALIASES))
+    b.add_argument("--output", default="tip", metavar="NAME",
+                   help="an output name, or hub / tip (the hub-angle / tip-position output)")
     b.add_argument("--wmin", type=float, default=1.0)
     b.add_argument("--wmax", type=float, default=1e4)
     b.add_argument("--points", type=int, default=400)
@@ -131,10 +136,23 @@ def _progress(msg):
 
 def _model(args):
     from .model import Model
-    cfg = load_config(args.config, _assumptions(args.assume))
-    values = cfg.resolve_parameters(args.set_name, _overrides(args.param))  # validate first
-    model = Model(cfg, args.method, args.modes, args.backend, progress=_progress)
+    model = Model(args.config, args.method, args.modes, args.backend,
+                  _assumptions(args.assume) or None, progress=_progress)
+    values = model.resolve_parameters(args.set_name, _overrides(args.param))
+    if getattr(args, "input", None) is not None:
+        model.input_index(args.input)
     return model, values, model.params(values)
+
+
+def _output(model, name):
+    """An output by name, or by kind (hub, tip)."""
+    if name in model.outputs:
+        return name
+    kind = OUTPUT_KINDS.get(name)
+    match = [o for o in model.outputs if model.output_kind(o) == kind]
+    if not match:
+        raise ConfigError(f"unknown output {name!r} (known: {', '.join(model.outputs)})")
+    return match[0]
 
 
 def cmd_eig(args):
@@ -143,7 +161,7 @@ def cmd_eig(args):
     model, values, p = _model(args)
     lam = model.eigenvalues(args.k, p)
     omega = model.omega(lam, p)
-    result = {"config": model.config.name, "method": args.method, "params": values,
+    result = {"config": model.name, "method": args.method, "params": values,
               "lambda": lam.tolist(), "omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()}
     if args.verify:
         if args.method not in ("exact", "system_modes"):
@@ -157,7 +175,7 @@ def cmd_eig(args):
     else:
         if args.verify:
             print("root count verified against FEM" if result["verified"] else "ROOT COUNT MISMATCH")
-        print(f"{model.config.name} ({args.method}{'' if args.method == 'exact' else ', n = %d' % model.n})")
+        print(f"{model.name} ({args.method}{'' if args.method == 'exact' else ', n = %d' % model.n})")
         print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
         for i, (l, w) in enumerate(zip(lam, omega), 1):
             print(f"{i:>4} {l:>14.8f} {w:>16.6f} {w / 2 / np.pi:>14.6f}")
@@ -166,9 +184,9 @@ def cmd_eig(args):
 
 def cmd_zeros(args):
     model, values, p = _model(args)
-    z = model.zeros(OUTPUT_ALIASES[args.output], args.k, p)
+    z = model.zeros(_output(model, args.output), args.k, p, input=args.input)
     if args.json:
-        print(json.dumps({"config": model.config.name, "output": args.output,
+        print(json.dumps({"config": model.name, "output": args.output,
                           "zeros": [[float(v.real), float(v.imag)] for v in z]}))
     else:
         for i, v in enumerate(z, 1):
@@ -182,7 +200,7 @@ def cmd_modes(args):
     rows = [{"lambda": md.lam, "omega": md.omega, "phi0": md.phi0, "dphi0": md.dphi0,
              "phiL": md.phiL} for md in modes]
     if args.json:
-        print(json.dumps({"config": model.config.name, "modes": rows}))
+        print(json.dumps({"config": model.name, "modes": rows}))
     else:
         print(f"{'mode':>4} {'lambda':>12} {'omega':>12} {'phi(0)':>12} {'phi_x(0)':>12} {'phi(L)':>12}")
         for i, r in enumerate(rows):
@@ -193,7 +211,8 @@ def cmd_modes(args):
 def cmd_bode(args):
     model, values, p = _model(args)
     w = np.logspace(np.log10(args.wmin), np.log10(args.wmax), args.points)
-    H = model.frequency_response(w, OUTPUT_ALIASES[args.output], p, zeta=args.zeta)
+    H = model.frequency_response(w, _output(model, args.output), p, zeta=args.zeta,
+                                 input=args.input)
     if args.out:
         import matplotlib
         matplotlib.use("Agg")
@@ -216,7 +235,9 @@ def cmd_simulate(args):
         args.method = "system_modes"
     model, values, p = _model(args)
     t = np.linspace(0.0, args.tfinal, args.points)
-    _, y, _ = model.simulate(args.torque, t, p, zeta=args.zeta)
+    u = np.zeros(len(model.inputs))
+    u[model.input_index(args.input)] = args.torque
+    _, y, _ = model.simulate(lambda _t: u, t, p, zeta=args.zeta)
     if args.out:
         import matplotlib
         matplotlib.use("Agg")
@@ -242,7 +263,7 @@ def _vary(text):
     parts = spec.split(":")
     if not name or len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] != "log"):
         raise ConfigError(f"--vary expects NAME=START:STOP:N[:log], got {text!r}")
-    from ..derive.config import parse_number
+    from .parameters import parse_number
     start, stop = parse_number(name, parts[0]), parse_number(name, parts[1])
     try:
         n = int(parts[2])
@@ -258,17 +279,19 @@ def _vary(text):
 
 
 def cmd_sweep(args):
+    from .model import Model
     from .sweep import sweep
-    cfg = load_config(args.config, _assumptions(args.assume))
+    model = Model(args.config, "exact", None, "compiled", _assumptions(args.assume) or None,
+                  progress=_progress)
     name, values = _vary(args.vary)
     base = _overrides(args.param)
-    known = set(cfg.param_specs) | set(cfg.group_names())
+    known = set(model.parameter_names) | {g["name"] for g in model.meta["groups"]}
     if name not in known:
-        raise ConfigError(f"unknown parameter {name!r} for {cfg.name}")
+        raise ConfigError(f"unknown parameter {name!r} for {model.name}")
     for v in (values[0], values[-1]):          # validate both ends before any work
-        cfg.resolve_parameters(args.set_name, {**base, name: v})
-    res = sweep(cfg.source, name, values, base, k=args.k, jobs=args.jobs,
-                assumptions=_assumptions(args.assume) or None, set_name=args.set_name)
+        model.resolve_parameters(args.set_name, {**base, name: v})
+    res = sweep(model.folder, name, values, base, k=args.k, jobs=args.jobs,
+                set_name=args.set_name)
     if args.out:
         from pathlib import Path
         out = Path(args.out)
@@ -298,9 +321,10 @@ def cmd_sweep(args):
 
 
 def cmd_generate(args):
+    from ..derive.config import CONFIG_DIR, load_config
     from ..templates import codegen
     if args.check:
-        problems = codegen.check(progress=_progress)
+        problems = codegen.check(args.configs or None, progress=_progress)
         if problems:
             for pr in problems:
                 print(f"stale: {pr}", file=sys.stderr)
@@ -308,7 +332,7 @@ def cmd_generate(args):
             return 1
         print("generated/ is up to date")
         return 0
-    names = args.configs or sorted(codegen.read_manifest()) or ["hub_beam"]
+    names = args.configs or sorted(p.stem for p in CONFIG_DIR.glob("*.toml"))
     for name in names:
         cfg = load_config(name)
         target = codegen.generate_into(cfg, args.out, progress=_progress)
@@ -318,10 +342,11 @@ def cmd_generate(args):
 
 def cmd_report(args):
     from .report import write_report
-    cfg = load_config(args.config)
-    out = args.out or f"report/{cfg.name}"
+    from .model import Model
+    name = Model(args.config).name
+    out = args.out or f"report/{name}"
     try:
-        path = write_report(cfg.name, out, progress=_progress)
+        path = write_report(name, out, progress=_progress)
     except RuntimeError as exc:      # sections failed; the report was still written
         print(f"flexsym: {exc}", file=sys.stderr)
         return 1
@@ -340,7 +365,7 @@ def main(argv=None) -> int:
         for extension in _extensions():
             commands.update(extension.COMMANDS)
         return commands[args.verb](args) or 0
-    except (UsageError, ConfigError) as exc:
+    except (UsageError, ConfigError, BuildError) as exc:
         print(f"flexsym: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,8 +1,9 @@
-"""Find the generated artifacts of a configuration, compile them, load them.
+"""Load generated artifacts: metadata, the pure-CasADi module, the compiled library.
 
-- ``artifacts(cfg)``: the folder whose manifest input hash matches the configuration — the
-  committed ``generated/<name>/`` when it is current, otherwise a cache folder
-  (``$FLEXSYM_CACHE``, default ``~/.cache/flexsym``) generated on demand;
+Nothing here derives or renders: a folder of generated artifacts (the committed
+``generated/<name>/`` or one generated on demand by :mod:`flexsym.templates.ondemand`) is all
+it reads.
+
 - ``library(folder)``: ``gcc`` builds ``lib<name>.so`` once per input hash; before use, the
   library's own ``<name>_input_hash()`` must equal the expected hash, so a library built from
   different inputs is never loaded;
@@ -22,26 +23,28 @@ from pathlib import Path
 
 import casadi as ca
 
-from ..templates import codegen
 from .errors import BuildError
+
+GENERATED_DIR = Path(__file__).resolve().parent.parent / "generated"
 
 
 def cache_root() -> Path:
     return Path(os.environ.get("FLEXSYM_CACHE", Path.home() / ".cache" / "flexsym"))
 
 
-def artifacts(cfg, progress=None) -> tuple[Path, str]:
-    digest = codegen.input_hash(cfg)
-    committed = codegen.GENERATED_DIR / cfg.name
-    meta = committed / "metadata.json"
-    if meta.is_file() and json.loads(meta.read_text()).get("input_hash") == digest:
-        return committed, digest
-    folder = cache_root() / f"{cfg.name}-{digest[:16]}" / "generated"
-    if not (folder / "metadata.json").is_file():
-        if progress:
-            progress(f"{cfg.name}: generated/ does not match these inputs; generating into {folder}")
-        codegen.generate_into(cfg, folder, progress)
-    return folder, digest
+def committed(name: str) -> Path:
+    """generated/<name>/ of the installed package (it may not exist)."""
+    return GENERATED_DIR / name
+
+
+def read_metadata(folder: Path) -> dict:
+    path = Path(folder) / "metadata.json"
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise BuildError(f"{folder}: no metadata.json (not a generated configuration)") from None
+    except (OSError, ValueError) as exc:
+        raise BuildError(f"{path}: unreadable ({exc})") from None
 
 
 @lru_cache(maxsize=None)

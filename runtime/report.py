@@ -2,7 +2,7 @@
 ``report_driveline``, the rotor–shaft–hub–beam driveline (Kural & Ozkaya).
 
     from flexsym.runtime.report import write_report
-    write_report("hub_beam", "/tmp/rep")
+    write_report("<config>", "/tmp/rep")   # sections from the configuration's `report`
 
 Every number in the report is computed here from the flexsym API; nothing published is typed
 in. The only external numbers are the printed Appendix C matrices, read (if present) from
@@ -23,6 +23,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import flexsym  # noqa: E402
 
+from .report_tables import _g, _rate, _table  # noqa: E402
+
 REFERENCE_C = Path(__file__).resolve().parent.parent / "configs" / "reference" / \
     "craig1990_appendix_c.toml"
 
@@ -42,23 +44,6 @@ def paper_convention(M, K, B, halved=(2, 3)):
         Ah[i, i] -= K[i, i] / M[i, i]
         Bh[i] = -c * M[i, 0] * Bc[0] / M[i, i]
     return Ah, Bh
-
-
-def _g(x, sig=6):
-    if x is None or (isinstance(x, float) and np.isnan(x)):
-        return "—"
-    if isinstance(x, (complex, np.complexfloating)):
-        sign = "+" if x.imag >= 0 else "−"
-        return f"{x.real:.{sig}g} {sign} {abs(x.imag):.{sig}g}i"
-    x = float(x)
-    return f"{0.0 if x == 0 else x:.{sig}g}"    # no "-0"
-
-
-def _table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    for r in rows:
-        out.append("| " + " | ".join(c if isinstance(c, str) else _g(c) for c in r) + " |")
-    return "\n".join(out) + "\n"
 
 
 def _hz(model, lam, p):
@@ -92,7 +77,7 @@ def section_exact(c: _Ctx):
     c.lam_cantilever = cant
     s = "## 1. Exact roots (Appendix A parameters)\n\n"
     s += "Parameters: " + ", ".join(f"{n} = {_g(v)}" for n, v in
-                                   zip(m.module.PARAMETERS, p)) + "\n\n"
+                                   zip(m.parameter_names, p)) + "\n\n"
     rows = []
     fc, fs = _hz(m, cant, p), _hz(m, c.lam_exact, p)
     for i in range(k):
@@ -113,7 +98,7 @@ def section_appendix_b(c: _Ctx):
     am = c.model("assumed_modes", n)
     M, K, Bq, _ = am.ritz(p)
     M0 = am.ritz(am.params({"R": 1e-12}))[0]
-    J = p[list(am.module.PARAMETERS).index("J")]
+    J = p[list(am.parameter_names).index("J")]
     s = "## 2. Appendix B: three cantilever-mode model\n\n"
     s += f"F1 = M[0,0] − J = {_g(M[0, 0] - J)}\n\n"
     rows = []
@@ -245,15 +230,6 @@ def section_appendix_c(c: _Ctx):
 
 
 # -- 4. convergence -----------------------------------------------------------------------------
-def _rate(ns, errs, last=3):
-    ok = [(n, e) for n, e in zip(ns, errs) if e is not None and np.isfinite(e) and e > 1e-12]
-    ok = ok[-last:]
-    if len(ok) < 2:
-        return None
-    x, y = np.log([o[0] for o in ok]), np.log([o[1] for o in ok])
-    return float(np.polyfit(x, y, 1)[0])
-
-
 def section_convergence(c: _Ctx):
     p, k, ex = c.p, c.k, c.lam_exact
     fem_ns = [2, 3, 4, 6, 8, 12, 16, 24]
@@ -400,7 +376,7 @@ def section_sweeps(c: _Ctx):
         fig, ax = plt.subplots(figsize=(7, 4.5))
         (ax.semilogx if logx else ax.plot)(vals, f, "o-", ms=3, label="first system frequency")
         ax.axhline(f_cant, color="k", ls="--", label=f"cantilever fundamental ({f_cant:.4g} Hz)")
-        ax.axvline(p[list(m.module.PARAMETERS).index(name)], color="gray", ls=":",
+        ax.axvline(p[list(m.parameter_names).index(name)], color="gray", ls=":",
                    label=f"Appendix A {name}")
         ax.set(xlabel=label, ylabel="Hz", title=f"Fundamental frequency vs {name}")
         ax.grid(True, which="both", alpha=0.3)
@@ -420,15 +396,10 @@ def section_sweeps(c: _Ctx):
 def section_lumped(c: _Ctx):
     """Sheth & Craig's lumped model, built from rigid_link components (lumped_beam)."""
     import scipy.linalg as sla
-    from ..derive.components import build_system
-    from ..derive.config import load_config
-    from ..derive.discretize import lumped_model
-    cfg = load_config(c.config, {"lumped_beam": True})
-    system = build_system(cfg)
-    M, K, _ = lumped_model(system)
-    P = cfg.resolve_parameters()
-    sub = {system.symbols[k]: v for k, v in P.items()}
-    Mn, Kn = np.array(M.subs(sub), float), np.array(K.subs(sub), float)
+    lumped = flexsym.load(c.config, "lumped", assumptions={"lumped_beam": True},
+                          progress=c.progress)
+    P = lumped.resolve_parameters()
+    Mn, Kn = lumped.ritz(lumped.params(P))[:2]
     fixed = np.sqrt(sla.eigh(Kn[1:, 1:], Mn[1:, 1:], eigvals_only=True))
     free = np.sqrt(np.abs(sla.eigh(Kn, Mn, eigvals_only=True)))[1:]
     cant = c.exact.zeros("theta", 2, c.p).real
@@ -453,15 +424,11 @@ SECTIONS = [("exact roots", section_exact), ("Appendix B", section_appendix_b),
             ("parameter sweeps", section_sweeps), ("lumped model", section_lumped)]
 
 
-def report_sections() -> dict:
-    """Section lists by configuration (the driveline's live in ``report_driveline``)."""
-    from .report_driveline import DRIVELINE_SECTIONS
-    return {"hub_beam": SECTIONS, "rotor_shaft_hub_beam": DRIVELINE_SECTIONS}
-
-
-def _contexts() -> dict:
-    from .report_driveline import DrivelineCtx
-    return {"hub_beam": _Ctx, "rotor_shaft_hub_beam": DrivelineCtx}
+def report_families() -> dict:
+    """Report families by source paper: (sections, context). A configuration names its family
+    with ``report = "..."`` (metadata.json ``report``)."""
+    from .report_driveline import DRIVELINE_SECTIONS, DrivelineCtx
+    return {"craig1990": (SECTIONS, _Ctx), "kural_ozkaya2001": (DRIVELINE_SECTIONS, DrivelineCtx)}
 
 
 def _one_line(e: Exception) -> str:
@@ -475,16 +442,17 @@ def write_report(config_name: str, out_dir: str, progress=print) -> Path:
     The sections are picked by configuration. A failing section is noted in the markdown (one
     line, no traceback), the report is still written, and then RuntimeError is raised.
     """
-    from flexsym.derive.config import ConfigError
-    sections = report_sections().get(config_name)
-    if sections is None:
-        raise ConfigError(f"no report sections for configuration {config_name!r} "
-                          f"(known: {', '.join(sorted(report_sections()))})")
+    from .errors import ConfigError
+    family = flexsym.load(config_name).meta.get("report")
+    if family not in report_families():
+        raise ConfigError(f"{config_name} declares no report (report = one of "
+                          f"{', '.join(sorted(report_families()))})")
+    sections, context = report_families()[family]
     t0 = time.time()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     progress(f"report: loading {config_name}")
-    c = _contexts()[config_name](config_name, out, progress)
+    c = context(config_name, out, progress)
     parts = [f"# flexsym report: {config_name}\n\nAll values computed by flexsym "
              f"(flexsym {flexsym.__version__}).\n"]
     failed = []

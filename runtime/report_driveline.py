@@ -10,23 +10,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import sympy as sp
-from scipy.optimize import brentq
 
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 import flexsym  # noqa: E402
-from flexsym.derive.components import build_system  # noqa: E402
-from flexsym.derive.config import load_config  # noqa: E402
-from flexsym.derive.discretize import lumped_model  # noqa: E402
-from flexsym.derive.exact import characteristic_function, derive_exact, lam  # noqa: E402
-from flexsym.derive.variational import hamilton  # noqa: E402
 
-from .report import _g, _rate, _table  # noqa: E402
-
-CFG = "rotor_shaft_hub_beam"
+from .report_tables import _g, _rate, _table  # noqa: E402
 TABLE1_MU = [0.1, 0.2, 0.4, 0.6, 0.8, 1, 2, 5, 10, 15, 20, 25]
 SWEEP_BASE = {"R_c": 1000.0, "R_d": 1000.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.001}
 SWEEP_VALUES = np.logspace(-2, 2, 40)
@@ -41,54 +32,26 @@ class DrivelineCtx:
         self.out = Path(out_dir)
         self.progress = progress
         self.exact = flexsym.load(config_name, method="exact")
-        self.cfg = self.exact.config
         self._rigid = None
 
     def rigid_beam(self):
-        """(config, system, symbolic D(η)) of the rigid-beam variant (derived once)."""
+        """The rigid-beam variant (η = the shaft wavenumber is its λ), generated on demand."""
         if self._rigid is None:
-            c = load_config(self.config, {"rigid_beam": True})
-            s = build_system(c)
-            D = characteristic_function(derive_exact(hamilton(s), c.outputs))
-            self._rigid = (c, s, D)
+            self._rigid = flexsym.load(self.config, "exact", assumptions={"rigid_beam": True},
+                                       progress=self.progress)
         return self._rigid
-
-
-def _roots(f, grid, count=None):
-    """Roots of f by sign changes on ``grid`` refined with brentq."""
-    v = f(grid)
-    idx = np.nonzero(np.sign(v[:-1]) != np.sign(v[1:]))[0]
-    out = []
-    for i in idx:
-        if not (np.isfinite(v[i]) and np.isfinite(v[i + 1])):
-            continue
-        r = brentq(f, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-13)
-        if abs(f(r)) > 1e-3 * max(abs(v[i]), abs(v[i + 1])):      # pole, not a root
-            continue
-        out.append(r)
-        if count is not None and len(out) == count:
-            break
-    return np.array(out)
-
-
-def _numeric_D(system, D, P):
-    expr = D.subs({system.symbols[k]: v for k, v in P.items()})
-    f = sp.lambdify(lam, expr, "numpy")
-    return lambda e: np.asarray(f(np.asarray(e, float)), float)
 
 
 # -- 1. Table 2 -----------------------------------------------------------------------------------
 def section_table2(c: DrivelineCtx):
     k = 6
-    g = c.cfg.groups("table2")
+    g = c.exact.groups("table2")
     p = c.exact.params(set_name="table2")
     lam_ = c.exact.eigenvalues(k, p)
     sb = math.sqrt(g["R_b"] / (3 * g["R_c"]))
     eta = sb * lam_ ** 2
-    cr, sr, D = c.rigid_beam()
-    f = _numeric_D(sr, D, cr.scaling.to_physical(g))
-    top = max(1.2 * eta[-1], 1.0)
-    eta_rb = _roots(f, np.linspace(1e-4, top, 40001), k)
+    rb = c.rigid_beam()
+    eta_rb = rb.exact_roots(k, rb.params(g))
     c.table2 = (lam_, eta, eta_rb)
     s = "## 1. Table 2: eigenvalues of the full model (set `table2`)\n\n"
     s += "Groups: " + ", ".join(f"{n} = {_g(v)}" for n, v in g.items()) + "\n\n"
@@ -98,37 +61,29 @@ def section_table2(c: DrivelineCtx):
         r = eta_rb[i] if i < len(eta_rb) else None
         rows.append([str(i + 1), lam_[i], eta[i], r,
                      (eta[i] - r) / r if r is not None and r != 0 else None])
-    s += _table(["i", "λ (6×6 exact)", "√β λ²", "rigid-beam η (closed-form 2×2 D)",
+    s += _table(["i", "λ (6×6 exact)", "√β λ²", "rigid-beam η (2×2 exact)",
                  "relative difference"], rows)
-    s += ("\nThe rigid-beam roots are the zeros of the toolchain's closed-form 2×2 determinant "
-          "of the rigid-beam variant, evaluated with the same groups (sign changes on a grid, "
-          "refined by brentq). With the stiff beam of this set the shaft wavenumber √β λ² of "
-          "the full model follows them.\n")
+    s += ("\nThe rigid-beam roots are those of the rigid-beam variant's 2×2 boundary matrix "
+          "(assumption `rigid_beam`, generated on demand) with the same groups; its closed form "
+          "is eq. (14) (checked in the tests). With the stiff beam of this set the shaft "
+          "wavenumber √β λ² of the full model follows them.\n")
     return s
 
 
 # -- 2. Table 1 -----------------------------------------------------------------------------------
 def section_table1(c: DrivelineCtx):
     g = {"R_a": 1.0, "R_b": 1.0, "R_c": 1.0, "R_d": 1.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.0}
-    cr, sr, D = c.rigid_beam()
-    cfg_l = load_config(c.config, {"rigid_beam": True, "lumped_shaft": True})
-    sys_l = build_system(cfg_l)
-    M, K, _ = lumped_model(sys_l)
-    lumped_names = {s.name for s in sys_l.symbols.values()}
+    rb = c.rigid_beam()
+    lm = flexsym.load(c.config, "lumped", assumptions={"rigid_beam": True, "lumped_shaft": True},
+                      progress=c.progress)
     exact1, lumped = [], []
     for mu in TABLE1_MU:
-        P = cr.scaling.to_physical(g)
+        P = rb.resolve_parameters(overrides=g)
         P["rho_B"] = 3e-9                           # a very light rigid arm
         P["J_H"] = 1.0 / mu - P["rho_B"] * P["A_B"] / 3.0   # disk J_D = J_s / μ, J_s = 1
         P["J_R"] = 0.0                              # free shaft end
-        f = _numeric_D(sr, D, P)
-        r = _roots(f, np.linspace(0.05, 3.3, 400), 1)
-        if len(r) == 0:
-            r = _roots(f, np.linspace(0.05, 2 * np.pi, 2000), 1)
-        exact1.append(r[0] if len(r) else np.nan)
-        sub = {sys_l.symbols[k]: v for k, v in P.items() if k in lumped_names}
-        Mn = np.array(M.subs(sub), float)
-        Kn = np.array(K.subs(sub), float)
+        exact1.append(rb.exact_roots(1, rb.params(P))[0])
+        Mn, Kn = lm.ritz(lm.params(P))[:2]
         w2 = np.linalg.eigvals(np.linalg.solve(Mn, Kn))
         w = math.sqrt(float(np.max(w2.real)))
         lumped.append(w * P["L_s"] * math.sqrt(P["rho_s"] / P["G"]))
@@ -145,9 +100,9 @@ def section_table1(c: DrivelineCtx):
     plt.close(fig)
     s = "## 2. Table 1: lumped vs distributed shaft\n\n![table1](table1_lumped.png)\n\n"
     s += ("Free shaft end (J_R = 0) carrying a disk J_D at the hub (rigid beam with a very light "
-          "arm, ρ_B = 3·10⁻⁹); exact η₁ from the distributed shaft (zero of the rigid-beam 2×2 "
-          "determinant), η̃ = ω L_s √(ρ_s/G) from the lumped spring–inertia model "
-          "(`lumped_model`).\n\n")
+          "arm, ρ_B = 3·10⁻⁹); exact η₁ from the distributed shaft (first root of the "
+          "rigid-beam 2×2 boundary matrix), η̃ = ω L_s √(ρ_s/G) from the lumped spring–inertia "
+          "model (assumption `lumped_shaft`, method `lumped`).\n\n")
     s += _table(["μ = J_s/J_D", "exact η₁", "lumped η̃", "error %"],
                 [[mu, exact1[i], lumped[i], _g(err[i], 4)] for i, mu in enumerate(TABLE1_MU)])
     return s
@@ -169,7 +124,7 @@ def section_sweeps(c: DrivelineCtx):
             base = dict(SWEEP_BASE)
             base[other] = float(ov)
             base[name] = 1.0
-            res = sweep(c.cfg.source, name, SWEEP_VALUES, base, k=SWEEP_K, jobs=2,
+            res = sweep(c.exact.folder, name, SWEEP_VALUES, base, k=SWEEP_K, jobs=2,
                         progress=False)
             csv = f"sweep_{name}_{other}_{ov:g}.csv"
             res.write_csv(c.out / csv)

@@ -48,7 +48,7 @@ def mode_vectors(model, lams, p):
     for lam in lams:
         z = model.null_vector(lam, p)
         v = np.concatenate([model.field_shape(lam, z, SAMPLES, p, field)
-                            for field in sorted(model.dims["fields"])])
+                            for field in sorted(f["name"] for f in model.meta["fields"])])
         vecs.append(v / np.linalg.norm(v))
     return np.array(vecs)
 

@@ -54,15 +54,19 @@ def render(template: str, **context) -> str:
 
 
 def function_block(spec, prefix: str) -> dict:
-    """A FunctionSpec as the template's data: common subexpressions and dense outputs."""
+    """A FunctionSpec as the template's data: common subexpressions and dense outputs.
+
+    No user text reaches the code: the symbols of input k are renamed ``_a<k>_<i>`` (element
+    i), common subexpressions are ``_c<n>``, inputs ``_in<k>`` — a namespace no parameter name
+    (an identifier starting with a letter) can enter."""
     printer = CasadiPrinter()
     rename = {}
     inputs = []
-    for name, symbols in spec.inputs:
-        var = f"_in_{name}"
+    for k, (name, symbols) in enumerate(spec.inputs):
+        var = f"_in{k}"
         unpack = []
         for i, s in enumerate(symbols):
-            local = f"_s_{s.name}"
+            local = f"_a{k}_{i}"
             rename[s] = sp.Symbol(local)
             unpack.append((local, i))
         inputs.append({"name": name, "var": var, "size": len(symbols), "unpack": unpack})
@@ -85,7 +89,8 @@ def function_block(spec, prefix: str) -> dict:
                     entries.append((i, j, printer.doprint(e)))
         k += rows * cols
         outputs.append({"name": name, "rows": rows, "cols": cols, "entries": entries})
-    jac = [{"name": n, "of": of, "wrt": f"_in_{wrt}"} for n, of, wrt in spec.jacobians]
+    names = [n for n, _ in spec.inputs]
+    jac = [{"name": n, "of": of, "wrt": f"_in{names.index(wrt)}"} for n, of, wrt in spec.jacobians]
     return {"name": spec.name, "full_name": f"{prefix}_{spec.name}", "doc": spec.doc,
             "inputs": inputs, "assignments": assignments, "outputs": outputs,
             "jacobians": jac, "ops": int(ops)}

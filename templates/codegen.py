@@ -33,7 +33,7 @@ MODEL_TEMPLATES = ("*.j2", "c/*.j2", "__init__.py", "codegen.py")
 
 
 def source_files() -> list[Path]:
-    files = sorted((PACKAGE_ROOT / "derive").glob("*.py"))
+    files = sorted((PACKAGE_ROOT / "derive").rglob("*.py"))
     for pattern in MODEL_TEMPLATES:
         files += sorted(TEMPLATE_DIR.glob(pattern))
     return files
@@ -81,27 +81,16 @@ def generate(cfg, progress=None) -> dict:
     digest = input_hash(cfg)
     prefix = cfg.name
     t0 = time.perf_counter()
-    say("deriving (Hamilton's principle, exact, assumed modes, FEM)")
+    say(f"{cfg.name}: deriving (Hamilton's principle, exact, assumed modes, FEM)")
     der = derive_configuration(cfg)
     say(f"derived in {time.perf_counter() - t0:.1f} s; rendering CasADi module")
     blocks = [function_block(f, prefix) for f in der.functions]
     ops = sum(b["ops"] for b in blocks)
-    units = cfg.units()
-    kinds = [cfg.outputs[o]["kind"] for o in der.dims["outputs"]]
-    def param_index(ctype, role):
-        names = [c.params[role] for c in cfg.active_components if c.type == ctype]
-        return der.parameters.index(names[0]) if names else -1
-    length_index = param_index("euler_bernoulli_beam", "length")
-    shaft_length_index = param_index("torsion_shaft", "length")
-    layout = der.dims["layout"]
-    rotor_index = layout["coords"].index("psi") if "psi" in layout["coords"] else -1
     module_text = render(
         "casadi_module.py.j2",
         header=provenance("casadi_module.py.j2", cfg, digest, ops, "#"),
-        config=cfg.name, input_hash=digest, parameters=der.parameters,
-        outputs=der.dims["outputs"], unknowns=der.dims["unknowns"], dims=der.dims,
-        functions=blocks, prefix=prefix, output_kinds=kinds, length_index=length_index,
-        shaft_length_index=shaft_length_index, rotor_index=rotor_index)
+        config=cfg.name, input_hash=digest, parameters=der.parameters, functions=blocks,
+        prefix=prefix)
     files = {f"{prefix}_casadi_module.py": module_text}
 
     say("building CasADi Functions and generating C")
@@ -113,9 +102,6 @@ def generate(cfg, progress=None) -> dict:
         cg = ca.CodeGenerator(f"{prefix}_casadi.c", {"with_header": True})
         for f in functions:
             cg.add(f)
-        for f in functions:   # cvodes needs the Jacobian of a compiled right-hand side
-            if f.name().startswith(f"{prefix}_ode_"):
-                cg.add(f.jacobian())
         cg.generate(tmp + os.sep)
         c_text = (Path(tmp) / f"{prefix}_casadi.c").read_text()
         h_text = (Path(tmp) / f"{prefix}_casadi.h").read_text()
@@ -131,21 +117,25 @@ def generate(cfg, progress=None) -> dict:
                                   "cols": f.size2_in(i)} for i in range(f.n_in())],
                       "outputs": [{"name": f.name_out(i), "rows": f.size1_out(i),
                                    "cols": f.size2_out(i)} for i in range(f.n_out())]})
-    char = functions[0]
+    meta = dict(der.meta)
+    meta["input_hash"] = digest
+    meta["versions"] = versions()
+    meta["functions"] = fdocs
+    char = next((f for f in functions if f.name() == f"{prefix}_characteristic"), None)
     char_info = {"n_in": char.n_in(), "n_out": char.n_out(), "sz_iw": char.sz_iw(),
-                 "sz_w": char.sz_w()}
-    ctx = dict(config=cfg.name, prefix=prefix, dims=der.dims, input_hash=digest,
-               params=[(p, units.get(p, "")) for p in der.parameters], functions=fdocs,
-               char=char_info, guard=f"FLEXSYM_{prefix.upper()}_H")
+                 "sz_w": char.sz_w()} if char is not None else None
+    ctx = dict(config=cfg.name, prefix=prefix, P=prefix.upper(), input_hash=digest,
+               params=der.parameters, inputs=[i["name"] for i in meta["inputs"]],
+               outputs=[o["name"] for o in meta["outputs"]],
+               coords=[c["name"] for c in meta["coordinates"]], exact=meta["exact"],
+               n_fields=len(meta["fields"]), functions=fdocs, char=char_info,
+               guard=f"FLEXSYM_{prefix.upper()}_H")
     for template, out in (("c/header.h.j2", f"{prefix}.h"),
                           ("c/wrapper.c.j2", f"{prefix}_wrapper.c"),
                           ("c/Makefile.j2", "Makefile")):
         comment = "#" if out == "Makefile" else "c"
         files[out] = render(template, header=provenance(template, cfg, digest, n_instr, comment),
                             **ctx)
-    meta = {"config": cfg.name, "input_hash": digest, "parameters": der.parameters,
-            "dims": der.dims, "functions": [f.name() for f in functions],
-            "versions": versions()}
     files["metadata.json"] = json.dumps(meta, indent=2, sort_keys=True) + "\n"
     say(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
     return files
@@ -213,24 +203,29 @@ def generate_into(cfg, out_dir: Path | None = None, progress=None) -> Path:
     return target
 
 
-def check(progress=None) -> list[str]:
-    """Problems of generated/ against its inputs (empty when up to date)."""
-    from ..derive.config import load_config
+def check(names=None, progress=None) -> list[str]:
+    """Problems of generated/ against its inputs (empty when up to date): every configuration
+    under derive/configs/ (or those named) must have a current generated/<name>/."""
+    from ..derive.config import CONFIG_DIR, load_config
 
     problems = []
     manifest = read_manifest()
-    if not manifest:
-        return ["generated/manifest.json is missing or empty"]
-    for name, entry in sorted(manifest.items()):
-        src = entry.get("configuration_source", name)
-        cfg = load_config(str(PACKAGE_ROOT / src) if src.endswith(".toml") else name)
+    available = sorted(p.stem for p in CONFIG_DIR.glob("*.toml"))
+    names = list(names) if names else available
+    for name in names:
+        cfg = load_config(name)
+        entry = manifest.get(name)
+        if entry is None:
+            problems.append(f"{name}: not generated (run flexsym generate {name})")
+            continue
         if entry["input_hash"] != input_hash(cfg):
             changed = sorted(k for k, v in source_hashes().items()
                              if entry["sources"].get(k) != v)
             changed += sorted(set(entry["sources"]) - set(source_hashes()))
             if entry["configuration"] != cfg.canonical():
-                changed.insert(0, src)
-            problems.append(f"{name}: inputs changed since generation ({', '.join(changed) or 'versions'})")
+                changed.insert(0, _relative(cfg.source))
+            problems.append(f"{name}: inputs changed since generation "
+                            f"({', '.join(changed) or 'versions'})")
         files = generate(cfg, progress)
         target = GENERATED_DIR / name
         on_disk = {p.name for p in target.iterdir()} if target.is_dir() else set()
@@ -245,6 +240,6 @@ def check(progress=None) -> list[str]:
                                                  files[fname].splitlines(), lineterm="", n=0))
                 changed = sum(1 for d in diff if d[:1] in "+-" and d[:3] not in ("+++", "---"))
                 problems.append(f"{name}/{fname}: stale ({changed} lines differ)")
+    for name in sorted(set(manifest) - set(available)):
+        problems.append(f"{name}: in generated/manifest.json but no derive/configs/{name}.toml")
     return problems
-
-

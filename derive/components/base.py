@@ -1,0 +1,196 @@
+"""What every component builds on: the Lagrangian under assembly, its fields, ports and outputs.
+
+A configuration is a set of components. Each one owns its parameters (with the physical kind
+and sign they must have), the assumptions that change it, and what it adds to the system:
+
+    T − V = Σ_fields [∫ ℓ dx + point terms at the field's ends] + discrete terms,
+    δW    = Σ_inputs u_j · δ(target_j),
+
+plus the outputs it offers, each a *linear expression of point quantities*: rigid coordinates
+q(t) and field end values ∂ᵏf/∂xᵏ(end, t) written as boundary functions ``w_x(L, t)``.
+Every method (exact, assumed modes, system modes, FEM, lumped) reads outputs and inputs through
+that one definition, so they cannot disagree.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field as dc_field
+
+import sympy as sp
+
+x, t = sp.symbols("x t", real=True)
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """A parameter role: its physical kind (checked against its unit) and its sign."""
+    kind: str                      # modulus, density, length, area, inertia, mass, ...
+    constraint: str = "positive"   # positive | nonnegative
+    doc: str = ""
+
+
+def boundary_function(k: int, name: str = "w"):
+    """The sympy function standing for ∂ᵏf/∂xᵏ at an end: w, w_x, w_xx, ..., phi_x, ..."""
+    return sp.Function(name if k == 0 else name + "_" + "x" * k, real=True)
+
+
+def rotation(name):
+    """A rigid coordinate q(t)."""
+    return sp.Function(name, real=True)(t)
+
+
+@dataclass
+class Field:
+    """A 1-D continuum on 0 ≤ x ≤ L: its unknown, energy densities and end bodies."""
+    name: str
+    func: sp.Expr                 # f(x, t)
+    length: sp.Symbol
+    order: int                    # 4: bending (Euler–Bernoulli), 2: wave (torsion)
+    component: str
+    density_T: sp.Expr = sp.Integer(0)
+    density_V: sp.Expr = sp.Integer(0)
+    point_T: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
+                                                       "tip": sp.Integer(0)})
+    point_V: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
+                                                       "tip": sp.Integer(0)})
+    clamped_root: bool = False
+    frame: tuple = None           # (coordinate q, offset R): y = (R + x) q + w
+    rigid_value: int = 0          # f in the rigid-body mode at unit rate (0: rides its frame)
+
+    def end(self, which):
+        return 0 if which == "root" else self.length
+
+    def frame_displacement(self, at=x):
+        if self.frame is None:
+            return sp.Integer(0)
+        q, offset = self.frame
+        return (offset + at) * q
+
+    def absolute_velocity(self):
+        """ẏ(x, t) = (R + x) θ̇ + ẇ (x-jet of the field)."""
+        return sp.diff(self.frame_displacement(x), t) + sp.diff(self.func, t)
+
+    def at(self, which, k=0):
+        """The point quantity ∂ᵏf/∂xᵏ at an end, as a boundary function of (end, t)."""
+        return boundary_function(k, self.name)(self.end(which), t)
+
+    @property
+    def end_quantities(self) -> int:
+        """How many end values a body can attach to: f and f_x (beam), f (shaft)."""
+        return self.order // 2
+
+
+@dataclass
+class Output:
+    """y = expr, linear in point quantities; ``unit``: a quantity kind (angle, length)."""
+    kind: str
+    expr: sp.Expr
+    unit: str
+
+
+@dataclass
+class Input:
+    """δW = u · Σ coefficient · δ(point quantity): a generalized force and where it works."""
+    kind: str
+    symbol: sp.Expr               # u(t)
+    work: dict                    # point quantity -> coefficient (δW / u)
+    unit: str
+
+
+@dataclass
+class System:
+    """The Lagrangian of a configuration, assembled from its components."""
+    fields: list = dc_field(default_factory=list)
+    coords: list = dc_field(default_factory=list)
+    rigid_rate: dict = dc_field(default_factory=dict)      # q -> value in the rigid mode
+    coordinate_of: dict = dc_field(default_factory=dict)   # component name -> coordinate
+    ports: dict = dc_field(default_factory=dict)           # component name -> port data
+    discrete_T: sp.Expr = sp.Integer(0)
+    discrete_V: sp.Expr = sp.Integer(0)
+    inputs: dict = dc_field(default_factory=dict)          # name -> Input
+    outputs: dict = dc_field(default_factory=dict)         # name -> Output
+    identified: dict = dc_field(default_factory=dict)      # coordinate -> (Field, "root"|"tip")
+    symbols: dict = dc_field(default_factory=dict)         # parameter name -> Symbol
+    aliases: dict = dc_field(default_factory=dict)         # coordinate -> the one it moves with
+
+    @property
+    def beam(self) -> Field:
+        """The first bending field (the reference for λ and the modes' sign)."""
+        for f in self.fields:
+            if f.order == 4:
+                return f
+        raise ValueError("this configuration has no flexible beam")
+
+    @property
+    def has_beam(self) -> bool:
+        return any(f.order == 4 for f in self.fields)
+
+    def field_named(self, name) -> Field:
+        return next(f for f in self.fields if f.name == name)
+
+    def free_coords(self):
+        """Rigid coordinates not identified with a field end (they get their own equation)."""
+        return [q for q in self.coords if q not in self.identified]
+
+    def add_coordinate(self, q, component: str, rigid: int = 1):
+        self.coords.append(q)
+        self.coordinate_of[component] = q
+        self.rigid_rate[q] = rigid
+
+    def forces(self) -> dict:
+        """Generalized force of every input on each point quantity: {pq: Σ u_j c_j}."""
+        out = {}
+        for inp in self.inputs.values():
+            for pq, c in inp.work.items():
+                out[pq] = out.get(pq, 0) + c * inp.symbol
+        return out
+
+    def point_quantities(self) -> list:
+        """The basis every method reads bodies, inputs and outputs through: the coordinates,
+        then ∂ᵏf/∂xᵏ (k < order/2) at both ends of every field."""
+        pqs = list(self.coords)
+        for f in self.fields:
+            for which in ("root", "tip"):
+                pqs += [f.at(which, k) for k in range(f.end_quantities)]
+        return pqs
+
+
+class Component:
+    """One physical part. Subclasses set ``type_name`` and override :meth:`contribute`.
+
+    ``roles``: parameter role -> ParameterSpec; ``options``: option -> (default, allowed);
+    ``connections``: names of other components this one attaches to; ``assumptions``:
+    flag -> (default, doc) that this component reacts to; ``offers``: output kind -> doc;
+    ``input_kinds``: input kind -> doc; ``stage``: assembly order (a component may use only
+    what lower stages have put in place).
+    """
+    type_name: str = ""
+    roles: dict = {}
+    options: dict = {}
+    connections: tuple = ()
+    assumptions: dict = {}
+    offers: dict = {}
+    input_kinds: dict = {}
+    stage: int = 50
+
+    registry: dict = {}
+
+    def __init_subclass__(cls, **kw):
+        super().__init_subclass__(**kw)
+        if cls.type_name:
+            Component.registry[cls.type_name] = cls
+
+    @classmethod
+    def parameter_roles(cls, assumptions, options) -> list[str]:
+        return list(cls.roles)
+
+    @classmethod
+    def contribute(cls, system: System, sym: dict, assumptions: dict, decl) -> None:
+        raise NotImplementedError
+
+    @classmethod
+    def output(cls, system: System, kind: str, decl, assumptions) -> Output:
+        raise ValueError(f"component {decl.name} ({cls.type_name}) offers no output {kind!r}")
+
+    @classmethod
+    def input(cls, system: System, kind: str, decl, assumptions, symbol) -> Input:
+        raise ValueError(f"component {decl.name} ({cls.type_name}) takes no input {kind!r}")

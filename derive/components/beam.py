@@ -1,0 +1,82 @@
+"""Uniform Euler–Bernoulli beam clamped to the rim of a rotating hub (seeds 000, 001)."""
+import sympy as sp
+
+from .base import Component, Field, Output, ParameterSpec, t, x
+
+
+def hub_frame(system):
+    """(θ, R) of the body the beam is clamped to: the one component that offers a frame."""
+    frames = [p["frame"] for p in system.ports.values() if "frame" in p]
+    if len(frames) != 1:
+        raise ValueError("a beam needs exactly one hub to be clamped to")
+    return frames[0]
+
+
+class EulerBernoulliBeam(Component):
+    """y(x, t) = (R + x) θ(t) + w(x, t) in the hub frame, small deflection:
+
+        T = ½ ∫₀ᴸ ρA ẏ² dx,   V = ½ ∫₀ᴸ EI w''² dx,   w(0) = w'(0) = 0 (clamped).
+
+    ``rigid_beam``: w ≡ 0, the beam adds ½ ∫ρA((R + x)θ̇)² dx to the hub (seed 001 eq. 14);
+    ``lumped_beam``: replaced by its rigid-link components (Sheth & Craig's lumped model)."""
+    type_name = "euler_bernoulli_beam"
+    stage = 20
+    roles = {"modulus": ParameterSpec("modulus", doc="Young's modulus E"),
+             "density": ParameterSpec("density", doc="mass density ρ"),
+             "diameter": ParameterSpec("length", doc="round section diameter d"),
+             "area": ParameterSpec("area", doc="section area A (general section)"),
+             "second_moment": ParameterSpec("second moment", doc="area moment I (general)"),
+             "length": ParameterSpec("length", doc="beam length L")}
+    options = {"section": ("round", ("round", "general"))}
+    assumptions = {
+        "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
+        "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs "
+                               "(the rigid_link components; Sheth & Craig's lumped model)")}
+    offers = {"tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement"}
+
+    @classmethod
+    def parameter_roles(cls, assumptions, options):
+        if assumptions.get("lumped_beam"):
+            return []                     # replaced by its rigid_link components
+        if options.get("section", "round") == "round":
+            return ["modulus", "density", "diameter", "length"]
+        return ["modulus", "density", "area", "second_moment", "length"]
+
+    @classmethod
+    def contribute(cls, system, sym, assumptions, decl):
+        if assumptions.get("lumped_beam"):
+            return
+        if decl.options.get("section", "round") == "round":
+            d = sym["diameter"]
+            area, second_moment = sp.pi * d ** 2 / 4, sp.pi * d ** 4 / 64
+        else:
+            area, second_moment = sym["area"], sym["second_moment"]
+        rhoA = sym["density"] * area
+        EI = sym["modulus"] * second_moment
+        theta, offset = hub_frame(system)
+        L = sym["length"]
+        if assumptions.get("rigid_beam"):
+            system.discrete_T += sp.integrate(rhoA * ((offset + x) * sp.diff(theta, t)) ** 2 / 2,
+                                              (x, 0, L))
+            system.ports[decl.name] = {"tip": (offset + L) * theta, "tip_angle": theta,
+                                       "tip_velocity": (offset + L) * sp.diff(theta, t)}
+            return
+        w = sp.Function("w", real=True)(x, t)
+        beam = Field("w", w, L, 4, decl.name, clamped_root=True, frame=(theta, offset))
+        beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
+        beam.density_V = EI * sp.diff(w, x, 2) ** 2 / 2
+        system.fields.append(beam)
+        system.ports[decl.name] = {"field": beam}
+
+    @classmethod
+    def output(cls, system, kind, decl, assumptions):
+        if kind != "tip_position":
+            return super().output(system, kind, decl, assumptions)
+        port = system.ports.get(decl.name) or system.ports.get("link_end")
+        if port is None:
+            raise ValueError(f"{decl.name}: no tip to read")
+        if "field" in port:
+            beam = port["field"]
+            theta, offset = beam.frame
+            return Output(kind, (offset + beam.length) * theta + beam.at("tip"), "length")
+        return Output(kind, port["tip"], "length")

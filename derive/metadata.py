@@ -1,0 +1,66 @@
+"""The self-description of a generated configuration (``generated/<name>/metadata.json``).
+
+Everything a consumer needs and nothing it would have to re-derive: the parameter vector
+(names, kinds, signs, each set's values and units, dimensionless groups), inputs and outputs
+(names, kinds, components, unit kinds), rigid coordinates, fields and the unknowns of the exact
+solution, the methods that apply (sizes) and those that do not (why), and the FEM assembly
+rule. JSON-able, sorted, deterministic.
+"""
+from __future__ import annotations
+
+SCHEMA = 1
+
+
+def quantity_units(units: dict) -> dict:
+    """Unit names of the quantities outputs and inputs carry, from a set's parameter units."""
+    text = " ".join(units.values())
+    if "lbf" in text:
+        return {"length": "in", "angle": "rad", "torque": "lbf*in", "force": "lbf", "time": "s"}
+    if "kg" in text or "Pa" in text or " m" in f" {text}" or "N" in text:
+        return {"length": "m", "angle": "rad", "torque": "N*m", "force": "N", "time": "s"}
+    return {"length": "1", "angle": "rad", "torque": "1", "force": "1", "time": "1"}
+
+
+def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
+    specs = cfg.param_specs
+    sets = {}
+    for sname, table in sorted(cfg.parameter_sets.items()):
+        units = {k: u for k, (_v, u) in table.items()}
+        sets[sname] = {"values": {k: v for k, (v, _u) in sorted(table.items())},
+                       "units": dict(sorted(units.items())),
+                       "quantity_units": quantity_units(units)}
+    groups = [{"name": g.name, "constraint": g.constraint, "doc": g.doc}
+              for g in (cfg.scaling.groups if cfg.scaling else ())]
+    reference = system.beam.name if system.has_beam else (
+        system.fields[0].name if system.fields else None)
+    tip_outputs = [i for i, o in enumerate(system.outputs.values())
+                   if o.unit == "length"]
+    meta = {
+        "schema": SCHEMA,
+        "config": cfg.name,
+        "parameters": [{"name": n, "kind": specs[n].kind, "constraint": specs[n].constraint,
+                        "doc": specs[n].doc} for n in names],
+        "all_parameters": sorted(specs),
+        "parameter_sets": sets,
+        "default_set": cfg.default_set,
+        "groups": groups,
+        "assumptions": dict(sorted(cfg.assumptions.items())),
+        "inputs": [{"name": n, "kind": i.kind, "component": cfg.inputs[n]["component"],
+                    "unit": i.unit} for n, i in system.inputs.items()],
+        "outputs": [{"name": n, "kind": o.kind, "component": cfg.outputs[n]["component"],
+                     "unit": o.unit} for n, o in system.outputs.items()],
+        "coordinates": [{"name": q.func.__name__, "rigid": int(system.rigid_rate[q])}
+                        for q in system.coords],
+        "fields": [{"name": f.name, "order": f.order, "component": f.component,
+                    "slice": list(exact.fields[f.name].slice) if exact else None}
+                   for f in system.fields],
+        "exact": {"unknowns": exact.unknowns, "n": exact.matrix.shape[0]} if exact else None,
+        "reference_field": reference,
+        "sign_output": tip_outputs[0] if tip_outputs else 0,
+        "methods": methods,
+        "unavailable": {k: v for k, v in sorted(unavailable.items()) if v},
+        "fem": layout,
+        "lambda_max": float(cfg.method_option("exact", "lambda_max", 200)),
+        "report": cfg.report,
+    }
+    return meta

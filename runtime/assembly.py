@@ -1,0 +1,78 @@
+"""Generic scatter-add of a finite-element model from the generated assembly rule.
+
+The derivation decides everything (element matrices, which end is clamped, which end *is* a
+rigid coordinate, how bodies, inputs and outputs read the point quantities) and writes it as
+the ``fem`` entry of metadata.json; this module only numbers the degrees of freedom for n
+elements per field and adds:
+
+    M = Σₑ Aₑᵀ Mₑ Aₑ + Sᵀ M_pq S,   K likewise,   B = Sᵀ G_pqᵀ,   C = C_pq S,
+
+with Aₑ the 0/1 map from global DOFs to an element's local (coordinates, node a, node b)
+and S the map to the point quantities (coordinates, field end values).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def numbering(layout: dict, n: int):
+    """Global DOF of (field, node, k) — None where clamped — and the DOF count."""
+    nc = len(layout["coordinates"])
+    index = {}
+    nxt = nc
+    for fld in layout["fields"]:
+        for node in range(n + 1):
+            for k in range(fld["node_dofs"]):
+                end = fld["root"] if node == 0 else fld["tip"] if node == n else None
+                if end is not None and end["kind"] == "clamped":
+                    index[fld["name"], node, k] = None
+                elif end is not None and end["kind"] == "coordinate" and k == 0:
+                    index[fld["name"], node, k] = end["index"]
+                else:
+                    index[fld["name"], node, k] = nxt
+                    nxt += 1
+    return index, nxt
+
+
+def selection(layout: dict, index: dict, n: int, n_dof: int) -> np.ndarray:
+    """S: point quantities from the global DOFs."""
+    pqs = layout["point_quantities"]
+    S = np.zeros((len(pqs), n_dof))
+    for i, pq in enumerate(pqs):
+        if "coordinate" in pq:
+            S[i, pq["coordinate"]] = 1.0
+        else:
+            dof = index[pq["field"], 0 if pq["end"] == "root" else n, pq["k"]]
+            if dof is not None:
+                S[i, dof] = 1.0
+    return S
+
+
+def assemble(layout: dict, n: int, p, element, points):
+    """(M, K, B, C) of n elements per field; ``element(name)`` is the field's generated
+    element Function (x_e, h, p) -> (Me, Ke), ``points`` the point-model values (M, K, G, C)."""
+    index, n_dof = numbering(layout, n)
+    nc = len(layout["coordinates"])
+    M = np.zeros((n_dof, n_dof))
+    K = np.zeros((n_dof, n_dof))
+    for fld in layout["fields"]:
+        L = float(p[fld["length"]])
+        h = L / n
+        Me, Ke = (np.asarray(a.full()) for a in
+                  element(fld["name"]).map(n)(np.arange(n)[None, :] * h, h, p))
+        m = Me.shape[0]
+        Me = Me.reshape(m, n, m).transpose(1, 0, 2)
+        Ke = Ke.reshape(m, n, m).transpose(1, 0, 2)
+        nd = fld["node_dofs"]
+        for e in range(n):
+            local = list(range(nc)) + [index[fld["name"], e, k] for k in range(nd)] \
+                + [index[fld["name"], e + 1, k] for k in range(nd)]
+            keep = [i for i, d in enumerate(local) if d is not None]
+            dofs = np.array([local[i] for i in keep])
+            M[np.ix_(dofs, dofs)] += Me[e][np.ix_(keep, keep)]
+            K[np.ix_(dofs, dofs)] += Ke[e][np.ix_(keep, keep)]
+    S = selection(layout, index, n, n_dof)
+    Mp, Kp, Gp, Cp = points
+    M += S.T @ Mp @ S
+    K += S.T @ Kp @ S
+    return M, K, S.T @ Gp.T, Cp @ S
