@@ -12,7 +12,8 @@ import re
 
 from .errors import ConfigError
 
-NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)",
+                    re.IGNORECASE)
 
 
 def parse_number(name: str, raw) -> float:

@@ -6,7 +6,7 @@
 
 Every number in the report is computed here from the flexsym API; nothing published is typed
 in. The only external numbers are the printed Appendix C matrices, read (if present) from
-``configs/reference/craig1990_appendix_c.toml``; that column is skipped when the file is absent.
+``derive/configs/reference/craig1990_appendix_c.toml``; that column is skipped when the file is absent.
 Each section is its own function; a failing section is reported in the markdown (one line),
 the report continues and ``write_report`` raises RuntimeError at the end.
 """
@@ -25,7 +25,7 @@ import flexsym  # noqa: E402
 
 from .report_tables import _g, _rate, _table  # noqa: E402
 
-REFERENCE_C = Path(__file__).resolve().parent.parent / "configs" / "reference" / \
+REFERENCE_C = Path(__file__).resolve().parent.parent / "derive" / "configs" / "reference" / \
     "craig1990_appendix_c.toml"
 
 
@@ -151,7 +151,7 @@ def section_appendix_b(c: _Ctx):
 # -- 3. Appendix C ----------------------------------------------------------------------------
 def _load_reference_c():
     if not REFERENCE_C.exists():
-        return None, f"`{REFERENCE_C.name}` not found in configs/reference — column skipped."
+        return None, f"`{REFERENCE_C.name}` not found in derive/configs/reference — column skipped."
     import tomllib
     data = tomllib.loads(REFERENCE_C.read_text())
 

@@ -4,7 +4,8 @@ import sys
 
 import pytest
 
-from flexsym.derive.config import ConfigError, load_config, parse_config
+from flexsym.derive.config import load_config, parse_config
+from flexsym.runtime.errors import ConfigError
 from flexsym.runtime.cli import main
 
 
@@ -60,7 +61,7 @@ def test_minimal_config_parses():
      "bad identifier"),
     ({"components": {"hub": {"type": "warp_drive"}}}, "unknown type"),
     ({"parameter_sets": {"a": {"R": 1.0}}}, "missing parameter"),
-    ({"outputs": {"theta": {"kind": "colour"}}}, "unknown kind"),
+    ({"outputs": {"theta": {"kind": "colour"}}}, "must be offered by exactly one"),
 ])
 def test_config_errors(changes, fragment):
     with pytest.raises(ConfigError, match=fragment):

@@ -9,7 +9,7 @@ import pytest
 import scipy.signal
 
 import flexsym
-from flexsym.derive.config import ConfigError
+from flexsym.runtime.errors import ConfigError
 from flexsym.runtime import control as C
 from flexsym.runtime import tune as T
 from flexsym.runtime.cli import main

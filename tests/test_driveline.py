@@ -8,8 +8,8 @@ from scipy.optimize import brentq
 
 import flexsym
 from flexsym.derive.components import build_system, t
-from flexsym.derive.config import ConfigError, load_config
-from flexsym.derive.discretize import lumped_model
+from flexsym.derive.config import load_config
+from flexsym.runtime.errors import ConfigError
 from flexsym.derive.exact import characteristic_function, derive_exact, lam
 from flexsym.derive.variational import apply_natural_conditions, boundary_function, hamilton
 
@@ -37,7 +37,7 @@ def test_two_fields_equations_and_boundary_conditions():
     # (B.2): G I_s φ'(0) = −T_d + J_R φ̈(0)
     root = by[("phi", 0, "phi")]
     assert sp.simplify(root.expr - (S["G"] * S["I_s"] * phi_x(0, t) - S["J_R"] * sp.diff(psi, t, 2)
-                                    + system.inputs[0])) == 0
+                                    + system.inputs["T_d"].symbol)) == 0
     # (B.29): G I_s φ'(L_s) = −J_H θ̈ + EI w''(0) − r EI w'''(0), once the tip conditions are used
     tip = apply_natural_conditions(by[("phi", S["L_s"], "phi")].expr, eom, S["L_B"], "w")
     EI = S["E"] * S["I_B"]
@@ -54,7 +54,7 @@ def test_table2_eigenvalues(exact):
     lam_ = exact.eigenvalues(6)
     assert np.round(lam_, 4) == pytest.approx([0.0278, 0.4148, 0.5866, 0.7185, 0.8296, 0.9276],
                                               abs=1e-12)
-    g = exact.config.groups("table2")
+    g = exact.groups("table2")
     sqrt_beta = math.sqrt(g["R_b"] / (3 * g["R_c"]))
     assert round(sqrt_beta, 4) == 18.2574
     eta = sqrt_beta * lam_ ** 2
@@ -70,7 +70,7 @@ def test_rigid_beam_limit_is_eq14():
     """Rigid beam: the toolchain's 2×2 determinant is eq. (14) in closed form."""
     cfg = load_config(CFG, {"rigid_beam": True})
     system = build_system(cfg)
-    model = derive_exact(hamilton(system), cfg.outputs)
+    model = derive_exact(hamilton(system))
     assert model.matrix.shape == (2, 2)
     D = characteristic_function(model)
     g = {"R_a": 0.7, "R_b": 1.0, "R_c": 3.0, "R_d": 2.0, "R_e": 0.1, "R_f": 0.2, "r_bar": 0.05}
@@ -132,7 +132,7 @@ def test_table1_lumped_vs_distributed(mu, exact1, lumped):
     P["J_H"] = 1.0 / mu - P["rho_B"] * P["A_B"] / 3.0
     P["J_R"] = 0.0
     system = build_system(cfg)
-    model = derive_exact(hamilton(system), cfg.outputs)
+    model = derive_exact(hamilton(system))
     D = sp.lambdify(lam, characteristic_function(model).subs(
         {system.symbols[k]: v for k, v in P.items()}), "numpy")
     grid = np.linspace(0.05, 3.3, 400)
@@ -141,11 +141,9 @@ def test_table1_lumped_vs_distributed(mu, exact1, lumped):
     eta1 = brentq(D, grid[i], grid[i + 1])
     assert round(eta1, 3) == pytest.approx(round(exact1, 3), abs=1e-9)
     # lumped: Lagrange on the spring–inertia model built by the same components
-    cfg_l = load_config(CFG, {"rigid_beam": True, "lumped_shaft": True})
-    sys_l = build_system(cfg_l)
-    M, K, _ = lumped_model(sys_l)
-    sub = {sys_l.symbols[k]: v for k, v in P.items() if k in {s.name for s in sys_l.symbols.values()}}
-    w2 = np.linalg.eigvals(np.linalg.solve(np.array(M.subs(sub), float), np.array(K.subs(sub), float)))
+    lm = flexsym.load(CFG, "lumped", assumptions={"rigid_beam": True, "lumped_shaft": True})
+    M, K = lm.ritz(lm.params({k: v for k, v in P.items() if k in lm.parameter_names}))[:2]
+    w2 = np.linalg.eigvals(np.linalg.solve(M, K))
     w = np.sqrt(np.max(w2.real))
     eta_l = w * P["L_s"] * math.sqrt(P["rho_s"] / P["G"])
     assert round(eta_l, 3) == pytest.approx(lumped, abs=1e-9)
@@ -174,8 +172,7 @@ def test_dimensionless_cli_and_errors(capsys):
 
 
 def test_physical_and_dimensionless_sets_agree(exact):
-    cfg = exact.config
-    g = cfg.groups("lab")
+    g = exact.groups("lab")
     assert exact.eigenvalues(4, exact.params(set_name="lab")) == pytest.approx(
         exact.eigenvalues(4, exact.params(g)), rel=1e-10)
 
@@ -222,14 +219,16 @@ def test_tip_zeros_against_fem_invariant_zeros(exact):
     p = exact.params(set_name="figures")
     z_exact = exact.zeros("tip", 4, p)
     fem = flexsym.load(CFG, "fem", 30)
-    A, B, C, _ = fem.state_space(p)
+    # second-order Rosenbrock pencil in μ = s²: det [[K + μM, −B], [C, 0]] = 0 (better
+    # conditioned than the first-order one, whose M⁻¹K mixes a soft shaft and a stiff beam)
+    M, K, B, C = fem.ritz(p)
     oi = fem.outputs.index("tip")
-    n = A.shape[0]
-    S = np.block([[A, B], [C[oi:oi + 1], np.zeros((1, 1))]])
+    n = M.shape[0]
+    S = np.block([[K, -B], [C[oi:oi + 1], np.zeros((1, 1))]])
     E = np.zeros_like(S)
-    E[:n, :n] = np.eye(n)
-    zs = sla.eigvals(S, E)
-    zs = zs[np.isfinite(zs)]
+    E[:n, :n] = -M
+    mu = sla.eigvals(S, E)
+    zs = np.sqrt(mu[np.isfinite(mu)].astype(complex))
     w2 = float(exact.function("frequency")(1.0, p))
     lam = [r for s in zs for r in np.roots([1, 0, 0, 0, s * s / w2])
            if r.real > 0 and r.imag >= -1e-9]

@@ -14,7 +14,7 @@ def paper_D(l, eps, delta):
 
 def test_D_is_the_papers_up_to_a_positive_smooth_factor(exact):
     p = exact.params()
-    P = dict(zip(exact.module.PARAMETERS, p))
+    P = dict(zip(exact.parameter_names, p))
     rhoA = P["rho"] * math.pi * P["d"] ** 2 / 4
     eps, delta = P["J"] / (rhoA * P["L"] ** 3), P["R"] / P["L"]
     ls = np.array([0.7, 1.3, 2.9, 3.7, 6.1, 9.4, 13.2])
@@ -71,7 +71,7 @@ def test_compiled_and_casadi_backends_agree(exact):
 def test_transfer_function_low_frequency_is_rigid_body(exact):
     """θ/u → −1/(I_total ω²) as ω → 0 (rigid rotation of disk + beam)."""
     p = exact.params()
-    P = dict(zip(exact.module.PARAMETERS, p))
+    P = dict(zip(exact.parameter_names, p))
     rhoA = P["rho"] * math.pi * P["d"] ** 2 / 4
     L, R = P["L"], P["R"]
     I_tot = P["J"] + rhoA * ((R + L) ** 3 - R ** 3) / 3

@@ -99,7 +99,7 @@ def test_hub_radius_assumption(tmp_path, monkeypatch):
     """R removed by the assumption equals R → 0 with it."""
     monkeypatch.setenv("FLEXSYM_CACHE", str(tmp_path))
     m0 = flexsym.load("hub_beam", assumptions={"hub_radius": False})
-    assert "R" not in m0.module.PARAMETERS
+    assert "R" not in m0.parameter_names
     tiny = flexsym.load("hub_beam").eigenvalues(3, {"R": 1e-9})
     assert np.allclose(m0.eigenvalues(3), tiny, rtol=1e-9)
 

@@ -3,7 +3,7 @@ import re
 
 import pytest
 
-from flexsym.derive.config import ConfigError
+from flexsym.runtime.errors import ConfigError
 from flexsym.runtime import report
 from flexsym.runtime.report import write_report
 
@@ -47,7 +47,7 @@ def test_driveline_report_numbers(driveline_report):
 
 
 def test_unknown_config_raises_config_error(tmp_path):
-    with pytest.raises(ConfigError, match="no report sections"):
+    with pytest.raises(ConfigError, match="unknown configuration"):
         write_report("no_such_configuration", tmp_path, progress=lambda msg: None)
 
 
@@ -58,10 +58,10 @@ def test_failing_section_still_writes_report(tmp_path, monkeypatch):
     def bad(c):
         raise ValueError("boom\nsecond line")
 
-    monkeypatch.setattr(report, "report_sections", lambda: {"dummy": [("ok", ok), ("bad", bad)]})
-    monkeypatch.setattr(report, "_contexts", lambda: {"dummy": lambda *a: object()})
+    monkeypatch.setattr(report, "report_families", lambda: {
+        "craig1990": ([("ok", ok), ("bad", bad)], lambda *a: object())})
     with pytest.raises(RuntimeError, match=r"report: 1 section\(s\) failed: bad"):
-        write_report("dummy", tmp_path, progress=lambda msg: None)
+        write_report("hub_beam", tmp_path, progress=lambda msg: None)
     md = (tmp_path / "report.md").read_text()
     assert "all good" in md
     assert "**Section failed:** `ValueError: boom`" in md

@@ -9,7 +9,7 @@ import scipy.linalg as sla
 import flexsym
 from flexsym.runtime.report import paper_convention
 
-REF = Path(__file__).resolve().parent.parent / "configs" / "reference" / "craig1990_appendix_c.toml"
+REF = Path(__file__).resolve().parent.parent / "derive" / "configs" / "reference" / "craig1990_appendix_c.toml"
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +22,7 @@ def am3():
 
 def test_appendix_b_coefficients(am3):
     m, p, M, K, B = am3
-    P = dict(zip(m.module.PARAMETERS, p))
+    P = dict(zip(m.parameter_names, p))
     assert M[0, 0] - P["J"] == pytest.approx(0.853447, rel=2e-6)            # F1
     F23 = 2 * M[0, 1:]
     F3 = 2 * m.ritz(m.params({"R": 1e-12}))[0][0, 1:]
@@ -108,14 +108,9 @@ def test_lumped_model_reproduces_two_cantilever_frequencies():
     """Sheth & Craig's 2-link lumped model (report p. 12), built by rigid_link components under
     the lumped_beam assumption: with the disk held fixed it keeps the first two cantilever
     frequencies (34.49 and 216.2 rad/s)."""
-    from flexsym.derive.components import build_system
-    from flexsym.derive.config import load_config
-    from flexsym.derive.discretize import lumped_model, lumped_outputs
-    cfg = load_config("hub_beam", {"lumped_beam": True})
-    system = build_system(cfg)
-    M, K, B = lumped_model(system)
-    sub = {system.symbols[k]: v for k, v in cfg.resolve_parameters().items()}
-    Mn, Kn = np.array(M.subs(sub), float), np.array(K.subs(sub), float)
+    lm = flexsym.load("hub_beam", "lumped", assumptions={"lumped_beam": True})
+    P = lm.resolve_parameters()
+    Mn, Kn, B, C = lm.ritz(lm.params(P))
     fixed = np.sqrt(sla.eigh(Kn[1:, 1:], Mn[1:, 1:], eigvals_only=True))
     assert round(fixed[0], 2) == 34.49 and round(fixed[1], 1) == 216.2   # printed digits
     free = np.sqrt(np.abs(sla.eigh(Kn, Mn, eigvals_only=True)))
@@ -123,7 +118,7 @@ def test_lumped_model_reproduces_two_cantilever_frequencies():
     exact = flexsym.load("hub_beam")
     w_exact = exact.omega(exact.eigenvalues(2), exact.params())
     assert free[1:] == pytest.approx(w_exact, rel=0.05)      # an approximation of the free system
-    C = lumped_outputs(system, cfg.outputs)
-    P = cfg.resolve_parameters()
-    assert float(sum(C[1, :].subs(sub))) == pytest.approx(P["R"] + P["a"] + P["L_1"] + P["L_2"])
-    assert list(np.array(B, float).ravel()) == [1.0, 0.0, 0.0]
+    # a rigid rotation of the whole chain moves the tip by R + a + L_1 + L_2
+    assert float(C[lm.output_index("tip")].sum()) == pytest.approx(
+        P["R"] + P["a"] + P["L_1"] + P["L_2"])
+    assert list(np.asarray(B, float).ravel()) == [1.0, 0.0, 0.0]

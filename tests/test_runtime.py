@@ -10,7 +10,7 @@ def test_system_modes_normalized_and_rigid_first():
     modes = sm.mode_shapes(4)
     assert modes[0].lam == 0.0 and len(modes) == 5
     p = sm.params()
-    P = dict(zip(sm.module.PARAMETERS, p))
+    P = dict(zip(sm.parameter_names, p))
     rhoA = P["rho"] * np.pi * P["d"] ** 2 / 4
     xi = np.linspace(0, 1, 2001)
     for md in modes:

@@ -13,7 +13,7 @@ def _setup(**assume):
 
 def test_field_equation():
     system, eom = _setup()
-    w, th = system.field, system.theta
+    w, th = system.beam.func, system.coordinate_of["hub"]
     S = system.symbols
     rhoA = S["rho"] * sp.pi * S["d"] ** 2 / 4
     EI = S["E"] * sp.pi * S["d"] ** 4 / 64
@@ -23,13 +23,13 @@ def test_field_equation():
 
 def test_hub_equation_and_boundary_conditions():
     system, eom = _setup()
-    th, S = system.theta, system.symbols
+    th, S = system.coordinate_of["hub"], system.symbols
     EI = S["E"] * sp.pi * S["d"] ** 4 / 64
     wxx0 = boundary_function(2)(0, t)
     wxxx0 = boundary_function(3)(0, t)
     hub = reduce_coordinate_equations(eom)[th]
     # J θ̈ = u + EI w''(0) − R EI w'''(0)
-    expected = -S["J"] * sp.diff(th, t, 2) + system.inputs[0] + EI * wxx0 - S["R"] * EI * wxxx0
+    expected = -S["J"] * sp.diff(th, t, 2) + system.inputs["u"].symbol + EI * wxx0 - S["R"] * EI * wxxx0
     assert sp.simplify(hub - expected) == 0
     by = {(bc.end, bc.variation): bc for bc in eom.boundary_conditions}
     assert by[(0, "w")].kind == by[(0, "w_x")].kind == "geometric"
@@ -40,7 +40,7 @@ def test_hub_equation_and_boundary_conditions():
 
 def test_tip_mass_natural_conditions():
     system, eom = _setup(tip_mass=True)
-    th, S = system.theta, system.symbols
+    th, S = system.coordinate_of["hub"], system.symbols
     L = S["L"]
     EI = S["E"] * sp.pi * S["d"] ** 4 / 64
     by = {(bc.end, bc.variation): bc.expr for bc in eom.boundary_conditions}
