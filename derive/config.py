@@ -2,7 +2,7 @@
 
 A configuration reads like the physical description of the machine::
 
-    name = "hub_beam"
+    name = "disk_arm"
     [components.hub]   type = "hub",  radius = "R", inertia = "J"
     [components.beam]  type = "euler_bernoulli_beam", modulus = "E", density = "rho", ...
     [components.tip_mass] type = "tip_mass", mass = "M_tip", rotary_inertia = "J_tip",
@@ -15,6 +15,7 @@ into exit status 2).
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 import tomllib
@@ -38,7 +39,7 @@ RESERVED = {
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
 TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
-            "parameter_sets", "default_set", "methods", "dimensionless", "report"}
+            "parameter_sets", "default_set", "methods", "dimensionless", "report", "reference"}
 ASSUMPTIONS = all_assumptions()
 METHOD_KEYS = {
     "exact": {"lambda_max"},
@@ -91,7 +92,8 @@ class Configuration:
     source: str = ""
     param_specs: dict = field(default_factory=dict)  # parameter name -> ParameterSpec
     scaling: object = None      # dimensionless groups (derive.scaling), when declared
-    report: str | None = None   # the report family (runtime/report.py), by source paper
+    report: str | None = None   # the report family (runtime/report/), by source paper
+    reference: str = ""         # published reference data (TOML text), shipped in generated/
 
     @property
     def active_components(self) -> list[ComponentDecl]:
@@ -136,6 +138,8 @@ class Configuration:
             "outputs": dict(sorted(self.outputs.items())),
             "methods": {k: dict(sorted(v.items())) for k, v in sorted(self.methods.items())},
             "report": self.report,
+            "reference": hashlib.sha256(self.reference.encode()).hexdigest()
+            if self.reference else None,
         }
 
     # -- parameters ---------------------------------------------------------------------------
@@ -222,6 +226,23 @@ def _no_unknown(table: dict, allowed: set, where: str) -> None:
     if unknown:
         raise ConfigError(f"unknown key {unknown[0]!r} in {where} "
                           f"(allowed: {', '.join(sorted(allowed))})")
+
+
+def _reference(rel, source: str) -> str:
+    """Published reference data next to the configuration (``reference = "reference/x.toml"``):
+    a TOML file inside the configuration's folder, checked to parse; its text is shipped."""
+    if rel is None:
+        return ""
+    if not isinstance(rel, str) or not re.fullmatch(r"[a-z0-9_]+(/[a-z0-9_]+)*\.toml", rel):
+        raise ConfigError("reference must be a relative path like reference/name.toml")
+    base = Path(source).resolve().parent if source else CONFIG_DIR
+    path = base / rel
+    try:
+        text = path.read_text(encoding="utf-8")
+        tomllib.loads(text)
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"reference {rel}: unreadable ({type(exc).__name__})") from None
+    return text
 
 
 def _connections(ctype) -> dict:
@@ -425,7 +446,9 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     report = data.get("report")
     if report is not None and not (isinstance(report, str) and re.fullmatch(r"[a-z0-9_]{1,40}", report)):
         raise ConfigError("report must be a lower-case identifier")
+    reference = _reference(data.get("reference"), source)
     cfg = Configuration(name=name, description=str(data.get("description", "")), report=report,
+                        reference=reference,
                         components=components, assumptions=assumptions, inputs=inputs,
                         outputs=outputs, parameter_sets=psets, default_set=default,
                         methods=methods, source=source, param_specs=specs, scaling=scaling)

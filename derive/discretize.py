@@ -42,6 +42,31 @@ def _velocity(expr):
     return sp.diff(expr, t)
 
 
+def quadratic_form(expr, variables) -> sp.Matrix:
+    """The symmetric A of a quadratic form expr = vᵀ A v (one pass over the expanded terms;
+    the same as ½ ∂²expr/∂v², without n² differentiations)."""
+    index = {v: i for i, v in enumerate(variables)}
+    n = len(variables)
+    A = [[sp.Integer(0)] * n for _ in range(n)]
+    for term in sp.Add.make_args(sp.expand(expr)):
+        if term == 0:
+            continue
+        powers = term.as_powers_dict()
+        found = [(index[f], int(e)) for f, e in powers.items() if f in index]
+        degree = sum(e for _, e in found)
+        if degree != 2:
+            raise ValueError(f"not a quadratic form in {variables}: term {term}")
+        coeff = term / sp.Mul(*[variables[i] ** e for i, e in found])
+        if len(found) == 1:
+            i = found[0][0]
+            A[i][i] += coeff
+        else:
+            (i, _), (j, _) = found
+            A[i][j] += coeff / 2
+            A[j][i] += coeff / 2
+    return sp.Matrix(A)
+
+
 @dataclass
 class PointModel:
     """Bodies, springs, inputs and outputs on the point quantities (coordinates, field ends)."""
@@ -69,8 +94,8 @@ def point_model(system: System) -> PointModel:
         if left:
             raise ValueError(f"point {what} energy depends on {left[0]}, which is not a point "
                              "quantity (only f and f_x at field ends)")
-    M = sp.hessian(T2, vel) / 2
-    K = sp.hessian(V2, pos) / 2
+    M = quadratic_form(T2, vel)
+    K = quadratic_form(V2, pos)
 
     def rows(exprs):
         out = []
@@ -116,7 +141,7 @@ def _field_matrices(system, fld, shapes, dshape, amplitudes):
 
     T2 = sp.expand(2 * subst(fld.density_T))
     V2 = sp.expand(2 * subst(fld.density_V))
-    return sp.hessian(T2, qd + ad) / 2, sp.hessian(V2, qq + aa) / 2
+    return quadratic_form(T2, qd + ad), quadratic_form(V2, qq + aa)
 
 
 # -- assumed modes ------------------------------------------------------------------------------
@@ -210,11 +235,21 @@ def finite_elements(system: System) -> dict:
         Md, Kd = _field_matrices(system, fld, shapes, dshape, n_amp)
 
         def integrate(expr):
-            return sp.factor_terms(sp.expand(
-                h * sp.integrate(sp.expand(expr.subs(x, x_e + h * zeta)), (zeta, 0, 1))))
+            return sp.factor_terms(sp.expand(h * _integrate_01(expr.subs(x, x_e + h * zeta))))
 
         out[fld.name] = (Md.applyfunc(integrate), Kd.applyfunc(integrate))
     return out
+
+
+def _integrate_01(expr):
+    """∫₀¹ expr dζ for expr polynomial in ζ: term by term, c ζᵏ → c/(k + 1)."""
+    total = sp.Integer(0)
+    for term in sp.Add.make_args(sp.expand(expr)):
+        coeff, k = term.as_coeff_exponent(zeta)
+        if coeff.has(zeta):
+            raise ValueError(f"not polynomial in the element coordinate: {term}")
+        total += coeff / (k + 1)
+    return total
 
 
 def fem_layout(system: System, parameters: list) -> dict:

@@ -1,6 +1,6 @@
 """The user-facing model: one generated configuration, one method.
 
-    model = flexsym.load("hub_beam", method="exact")      # or assumed_modes / system_modes / fem
+    model = flexsym.load("disk_arm", method="exact")      # or assumed_modes / system_modes / fem
     model.eigenvalues(4)                                  # λ of the first 4 flexible modes
     model.frequency_response(w, output="tip")             # exact transcendental y(L)/u (iω)
 
@@ -327,5 +327,5 @@ def flexible_eigenvalues(K, M):
 
 
 def load(config, method="exact", n=None, backend="compiled", assumptions=None, progress=None):
-    """``flexsym.load("hub_beam", method="fem", n=12)`` — see :class:`Model`."""
+    """``flexsym.load("disk_arm", method="fem", n=12)`` — see :class:`Model`."""
     return Model(config, method, n, backend, assumptions, progress)

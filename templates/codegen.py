@@ -137,6 +137,8 @@ def generate(cfg, progress=None) -> dict:
         files[out] = render(template, header=provenance(template, cfg, digest, n_instr, comment),
                             **ctx)
     files["metadata.json"] = json.dumps(meta, indent=2, sort_keys=True) + "\n"
+    if cfg.reference:       # published data for the report (TOML, parsed, never executed)
+        files["reference.toml"] = cfg.reference
     say(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
     return files
 

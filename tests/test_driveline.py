@@ -117,24 +117,33 @@ def test_rigid_shaft_limit_is_the_hub_beam():
     assert big == pytest.approx(clamped, rel=1e-8)
 
 
+@pytest.fixture(scope="module")
+def rigid_beam_D():
+    """The closed-form determinant of the rigid-beam variant, derived once, as f(η, *p)."""
+    cfg = load_config(CFG, {"rigid_beam": True})
+    system = build_system(cfg)
+    D = characteristic_function(derive_exact(hamilton(system)))
+    names = sorted(system.symbols)
+    return cfg, names, sp.lambdify([lam] + [system.symbols[n] for n in names], D, "numpy")
+
+
 @pytest.mark.parametrize("mu, exact1, lumped", [
     (0.1, 1.632, 1.049), (0.2, 1.689, 1.095), (0.4, 1.791, 1.183), (0.6, 1.8798, 1.265),
     (1, 2.029, 1.414), (2, 2.289, 1.732), (5, 2.654, 2.449), (10, 2.863, 3.317),
     (25, 3.021, 5.099)])
-def test_table1_lumped_vs_distributed(mu, exact1, lumped):
+def test_table1_lumped_vs_distributed(mu, exact1, lumped, rigid_beam_D):
     """A free shaft end (J_R = 0) carrying a disk J_D (rigid beam, J_H = J_D): exact η₁ from the
     distributed shaft, η̃ from the lumped one (spring + shaft inertia at the free end)."""
     g = {"R_a": 1.0, "R_b": 1.0, "R_c": 1.0, "R_d": 1.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.0}
-    cfg = load_config(CFG, {"rigid_beam": True})
+    cfg, names, f = rigid_beam_D
     P = cfg.scaling.to_physical(g)
     # the disk J_D = J_s/μ (J_s = 1/R_c = 1) is the hub plus a very light rigid arm
     P["rho_B"] = 3e-9
     P["J_H"] = 1.0 / mu - P["rho_B"] * P["A_B"] / 3.0
     P["J_R"] = 0.0
-    system = build_system(cfg)
-    model = derive_exact(hamilton(system))
-    D = sp.lambdify(lam, characteristic_function(model).subs(
-        {system.symbols[k]: v for k, v in P.items()}), "numpy")
+
+    def D(e):
+        return f(e, *[P[n] for n in names])
     grid = np.linspace(0.05, 3.3, 400)
     vals = D(grid)
     i = np.nonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))[0][0]

@@ -1,34 +1,51 @@
 """generated/ is current, deterministic, and the compiled library is guarded by its hash."""
 import ctypes
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 import flexsym
-from flexsym.derive.config import load_config
+from flexsym.derive.config import CONFIG_DIR, load_config
 from flexsym.runtime import loader
 from flexsym.templates import codegen
 
 
 @pytest.fixture(scope="module")
-def fresh():
-    return codegen.generate(load_config("hub_beam"))
+def generated():
+    """Every configuration generated once for this module: {name: {file: text}}."""
+    names = sorted(p.stem for p in CONFIG_DIR.glob("*.toml"))
+    return {n: codegen.generate(load_config(n)) for n in names}
 
 
-def test_generate_check_passes():
-    r = subprocess.run([sys.executable, "-m", "flexsym.runtime.cli", "generate", "--check"],
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+@pytest.fixture(scope="module")
+def fresh(generated):
+    return generated["hub_beam"]
 
 
-def test_byte_identical_regeneration(fresh):
-    again = codegen.generate(load_config("hub_beam"))
-    assert again == fresh
-    for name, text in fresh.items():
-        assert (codegen.GENERATED_DIR / "hub_beam" / name).read_text() == text, name
+def _reuse(generated):
+    return lambda cfg, progress=None: generated[cfg.name]
+
+
+def test_generate_check_passes(generated, monkeypatch):
+    """Every configuration under derive/configs/ has a current generated/<name>/."""
+    monkeypatch.setattr(codegen, "generate", _reuse(generated))
+    assert codegen.check() == []
+
+
+def test_generate_check_cli_names_the_configuration(capsys):
+    from flexsym.runtime.cli import main
+    assert main(["generate", "--check", "no_such_configuration"]) == 2
+    assert "unknown configuration" in capsys.readouterr().err
+
+
+def test_byte_identical_regeneration(generated):
+    """Regenerated now, in this process, byte for byte what another process committed."""
+    for cfg, files in generated.items():
+        on_disk = sorted(p.name for p in (codegen.GENERATED_DIR / cfg).iterdir())
+        assert on_disk == sorted(files)
+        for name, text in files.items():
+            assert (codegen.GENERATED_DIR / cfg / name).read_text() == text, (cfg, name)
 
 
 def test_provenance_headers(fresh):
@@ -48,22 +65,38 @@ def test_manifest_records_inputs():
     assert "templates/casadi_module.py.j2" in entry["sources"]
 
 
-def test_check_detects_drift(tmp_path, monkeypatch):
+def test_check_detects_drift(tmp_path, monkeypatch, generated):
     gen = tmp_path / "generated"
     import shutil
     shutil.copytree(codegen.GENERATED_DIR, gen)
     path = gen / "hub_beam" / "hub_beam.h"
     path.write_text(path.read_text().replace("N_EXACT 5", "N_EXACT 6"))
+    (gen / "rotor_shaft_hub_beam" / "stray.txt").write_text("x")
     monkeypatch.setattr(codegen, "GENERATED_DIR", gen)
     monkeypatch.setattr(codegen, "MANIFEST", gen / "manifest.json")
+    monkeypatch.setattr(codegen, "generate", _reuse(generated))
     problems = codegen.check()
     assert any("hub_beam.h: stale" in p for p in problems)
+    assert any("stray.txt: not produced" in p for p in problems)
 
 
-def test_assumption_change_goes_to_cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("FLEXSYM_CACHE", str(tmp_path))
+def test_copied_configuration_cannot_overwrite_another(tmp_path):
+    """A copy keeps its name = stem (one-line error otherwise), so it can never land on the
+    committed generated/<name>/."""
+    from flexsym.runtime.errors import ConfigError
+    src = (CONFIG_DIR / "hub_beam.toml").read_text()
+    copy = tmp_path / "my_beam.toml"
+    copy.write_text(src.replace("tip_mass = false", "tip_mass = true"))
+    with pytest.raises(ConfigError, match="must equal the file stem"):
+        load_config(str(copy))
+    copy.write_text(src.replace('name = "hub_beam"', 'name = "my_beam"'))
+    assert load_config(str(copy)).name == "my_beam"
+
+
+def test_assumption_change_goes_to_cache():
     m = flexsym.load("hub_beam", "exact", assumptions={"tip_mass": True})
     assert m.folder != codegen.GENERATED_DIR / "hub_beam"
+    assert loader.cache_root() in m.folder.parents
     # a tip body lowers every frequency; exact and FEM (same energies) agree
     base = flexsym.load("hub_beam").eigenvalues(3)
     heavy = m.eigenvalues(3, {"M_tip": 1e-4, "J_tip": 0.0})
@@ -95,9 +128,8 @@ def test_library_from_other_inputs_is_refused(tmp_path, monkeypatch):
     assert abs(D.value) < 1e-10 * abs(D1) / 0.1 * 10 and dD.value != 0
 
 
-def test_hub_radius_assumption(tmp_path, monkeypatch):
+def test_hub_radius_assumption():
     """R removed by the assumption equals R → 0 with it."""
-    monkeypatch.setenv("FLEXSYM_CACHE", str(tmp_path))
     m0 = flexsym.load("hub_beam", assumptions={"hub_radius": False})
     assert "R" not in m0.parameter_names
     tiny = flexsym.load("hub_beam").eigenvalues(3, {"R": 1e-9})

@@ -1,4 +1,4 @@
-"""Markdown + PNG reports (runtime/report.py, runtime/report_driveline.py)."""
+"""Markdown + PNG reports (runtime/report/)."""
 import re
 
 import pytest

@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg as sla
 
 import flexsym
-from flexsym.runtime.report import paper_convention
+from flexsym.runtime.report.craig1990 import paper_convention
 
 REF = Path(__file__).resolve().parent.parent / "derive" / "configs" / "reference" / "craig1990_appendix_c.toml"
 

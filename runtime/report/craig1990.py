@@ -1,18 +1,12 @@
-"""Markdown + PNG reports: hub–beam (Craig, Mattice & Coleman 1990) and, in
-``report_driveline``, the rotor–shaft–hub–beam driveline (Kural & Ozkaya).
+"""Report sections of the hub–beam family (Craig, Mattice & Coleman 1990, seed 000).
 
-    from flexsym.runtime.report import write_report
-    write_report("<config>", "/tmp/rep")   # sections from the configuration's `report`
-
-Every number in the report is computed here from the flexsym API; nothing published is typed
-in. The only external numbers are the printed Appendix C matrices, read (if present) from
-``derive/configs/reference/craig1990_appendix_c.toml``; that column is skipped when the file is absent.
-Each section is its own function; a failing section is reported in the markdown (one line),
-the report continues and ``write_report`` raises RuntimeError at the end.
+Every number is computed here from the flexsym API; nothing published is typed in. The only
+external numbers are the printed Appendix C matrices, the configuration's reference data
+(``reference = ...`` in its TOML, copied into generated/<name>/reference.toml); that column is
+skipped when the configuration has none.
 """
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -23,10 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import flexsym  # noqa: E402
 
-from .report_tables import _g, _rate, _table  # noqa: E402
-
-REFERENCE_C = Path(__file__).resolve().parent.parent / "derive" / "configs" / "reference" / \
-    "craig1990_appendix_c.toml"
+from .tables import _g, _rate, _table  # noqa: E402
 
 
 # -- formatting helpers -------------------------------------------------------------------------
@@ -55,7 +46,7 @@ def _paper_state_order(k):
     return np.array([j for i in range(k) for j in (i, k + i)])
 
 
-class _Ctx:
+class Context:
     def __init__(self, config_name, out_dir, progress):
         self.config = config_name
         self.out = Path(out_dir)
@@ -70,7 +61,7 @@ class _Ctx:
 
 
 # -- 1. exact roots ---------------------------------------------------------------------------
-def section_exact(c: _Ctx):
+def section_exact(c: Context):
     m, p, k = c.exact, c.p, c.k
     cant = m.zeros("theta", k, p).real
     tipz = m.zeros("tip", k, p)
@@ -93,7 +84,7 @@ def section_exact(c: _Ctx):
 
 
 # -- 2. Appendix B ----------------------------------------------------------------------------
-def section_appendix_b(c: _Ctx):
+def section_appendix_b(c: Context):
     p, n = c.p, 3
     am = c.model("assumed_modes", n)
     M, K, Bq, _ = am.ritz(p)
@@ -149,11 +140,12 @@ def section_appendix_b(c: _Ctx):
 
 
 # -- 3. Appendix C ----------------------------------------------------------------------------
-def _load_reference_c():
-    if not REFERENCE_C.exists():
-        return None, f"`{REFERENCE_C.name}` not found in derive/configs/reference — column skipped."
+def _load_reference_c(folder):
+    ref = Path(folder) / "reference.toml"
+    if not ref.exists():
+        return None, "the configuration has no reference data — column skipped."
     import tomllib
-    data = tomllib.loads(REFERENCE_C.read_text())
+    data = tomllib.loads(ref.read_text())
 
     def full(rows, scale):
         n = len(rows[0]) if len(rows[0]) >= len(rows) else len(rows)
@@ -168,10 +160,11 @@ def _load_reference_c():
 
     M = full(data["M_upper_scaled"], data.get("M_scale", 1.0))
     K = full(data["K_upper_scaled"], data.get("K_scale", 1.0))
-    return (M, K), f"printed matrices read from `{REFERENCE_C.name}` (value × scale)."
+    return (M, K), (f"printed matrices from the configuration's reference data "
+                    f"(`{data.get('source', 'reference.toml')}`, value × scale).")
 
 
-def section_appendix_c(c: _Ctx):
+def section_appendix_c(c: Context):
     import scipy.linalg as sla
     p = c.p
     fem = c.model("fem", 6)
@@ -180,7 +173,7 @@ def section_appendix_c(c: _Ctx):
     lam_f = fem.lam_from_omega(np.sqrt(np.clip(w2, 0, None)), p)
     ref, note = None, ""
     try:
-        ref, note = _load_reference_c()
+        ref, note = _load_reference_c(c.exact.folder)
     except Exception as e:  # bad file: report and skip
         note = f"could not read `{REFERENCE_C.name}`: {e!r} — column skipped."
     w2r = lamr = None
@@ -230,7 +223,7 @@ def section_appendix_c(c: _Ctx):
 
 
 # -- 4. convergence -----------------------------------------------------------------------------
-def section_convergence(c: _Ctx):
+def section_convergence(c: Context):
     p, k, ex = c.p, c.k, c.lam_exact
     fem_ns = [2, 3, 4, 6, 8, 12, 16, 24]
     am_ns = list(range(1, 13))
@@ -277,7 +270,7 @@ def section_convergence(c: _Ctx):
 
 
 # -- 5. step response ---------------------------------------------------------------------------
-def section_step(c: _Ctx):
+def section_step(c: Context):
     t = np.linspace(0.0, 0.05, 501)
     runs = {
         "system modes, 30 (reference)": c.model("system_modes", 30),
@@ -328,7 +321,7 @@ def section_step(c: _Ctx):
 
 
 # -- 6. Bode ----------------------------------------------------------------------------------
-def section_bode(c: _Ctx):
+def section_bode(c: Context):
     w = np.logspace(0, 4, 800)
     models = {"exact": c.exact, "system modes, 4": c.model("system_modes", 4),
               "assumed modes, 4": c.model("assumed_modes", 4), "FEM, 6 elements": c.model("fem", 6)}
@@ -358,7 +351,7 @@ def section_bode(c: _Ctx):
 
 
 # -- 7. parameter sweeps ------------------------------------------------------------------------
-def section_sweeps(c: _Ctx):
+def section_sweeps(c: Context):
     m, p = c.exact, c.p
     cant = getattr(c, "lam_cantilever", None)
     f_cant = _hz(m, (cant if cant is not None else m.zeros("theta", 1, p).real)[0], p)[0]
@@ -393,7 +386,7 @@ def section_sweeps(c: _Ctx):
     return s
 
 
-def section_lumped(c: _Ctx):
+def section_lumped(c: Context):
     """Sheth & Craig's lumped model, built from rigid_link components (lumped_beam)."""
     import scipy.linalg as sla
     lumped = flexsym.load(c.config, "lumped", assumptions={"lumped_beam": True},
@@ -422,57 +415,3 @@ SECTIONS = [("exact roots", section_exact), ("Appendix B", section_appendix_b),
             ("Appendix C", section_appendix_c), ("convergence", section_convergence),
             ("step response", section_step), ("Bode", section_bode),
             ("parameter sweeps", section_sweeps), ("lumped model", section_lumped)]
-
-
-def report_families() -> dict:
-    """Report families by source paper: (sections, context). A configuration names its family
-    with ``report = "..."`` (metadata.json ``report``)."""
-    from .report_driveline import DRIVELINE_SECTIONS, DrivelineCtx
-    return {"craig1990": (SECTIONS, _Ctx), "kural_ozkaya2001": (DRIVELINE_SECTIONS, DrivelineCtx)}
-
-
-def _one_line(e: Exception) -> str:
-    msg = str(e).strip().splitlines()
-    return f"{type(e).__name__}: {msg[0]}" if msg else type(e).__name__
-
-
-def write_report(config_name: str, out_dir: str, progress=print) -> Path:
-    """Write ``out_dir/report.md`` and PNG plots; returns the report path.
-
-    The sections are picked by configuration. A failing section is noted in the markdown (one
-    line, no traceback), the report is still written, and then RuntimeError is raised.
-    """
-    from .errors import ConfigError
-    family = flexsym.load(config_name).meta.get("report")
-    if family not in report_families():
-        raise ConfigError(f"{config_name} declares no report (report = one of "
-                          f"{', '.join(sorted(report_families()))})")
-    sections, context = report_families()[family]
-    t0 = time.time()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    progress(f"report: loading {config_name}")
-    c = context(config_name, out, progress)
-    parts = [f"# flexsym report: {config_name}\n\nAll values computed by flexsym "
-             f"(flexsym {flexsym.__version__}).\n"]
-    failed = []
-    for title, fn in sections:
-        ts = time.time()
-        progress(f"report: {title} ...")
-        try:
-            parts.append(fn(c))
-        except Exception as e:
-            line = _one_line(e)
-            failed.append(f"{title} ({line})")
-            progress(f"report: {title} FAILED: {line}")
-            parts.append(f"## {title}\n\n**Section failed:** `{line}`\n")
-        progress(f"report: {title} done ({time.time() - ts:.1f} s)")
-    if failed:
-        parts.append(f"\n**{len(failed)} section(s) failed:** " + "; ".join(failed) + "\n")
-    parts.append(f"\n---\nGenerated in {time.time() - t0:.1f} s.\n")
-    path = out / "report.md"
-    path.write_text("\n".join(parts))
-    progress(f"report: wrote {path} ({time.time() - t0:.1f} s)")
-    if failed:
-        raise RuntimeError(f"report: {len(failed)} section(s) failed: " + "; ".join(failed))
-    return path

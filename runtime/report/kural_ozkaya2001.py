@@ -1,5 +1,5 @@
-"""Report sections for the rotor – torsion shaft – hub – beam – payload configuration
-(``rotor_shaft_hub_beam``, Kural & Ozkaya).
+"""Report sections of the rotor – torsion shaft – hub – beam – payload family (Kural & Ozkaya,
+seed 001).
 
 Used by :func:`flexsym.runtime.report.write_report`. Every number is computed here from the
 flexsym API (exact method, FEM, system modes, sweeps, and the symbolic rigid-beam / lumped-shaft
@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import flexsym  # noqa: E402
 
-from .report_tables import _g, _rate, _table  # noqa: E402
+from .tables import _g, _rate, _table  # noqa: E402
 TABLE1_MU = [0.1, 0.2, 0.4, 0.6, 0.8, 1, 2, 5, 10, 15, 20, 25]
 SWEEP_BASE = {"R_c": 1000.0, "R_d": 1000.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.001}
 SWEEP_VALUES = np.logspace(-2, 2, 40)
@@ -25,7 +25,7 @@ SWEEP_OTHERS = [0.01, 0.1, 1.0, 10.0]
 SWEEP_K = 5
 
 
-class DrivelineCtx:
+class Context:
     def __init__(self, config_name, out_dir, progress):
         from pathlib import Path
         self.config = config_name
@@ -43,7 +43,7 @@ class DrivelineCtx:
 
 
 # -- 1. Table 2 -----------------------------------------------------------------------------------
-def section_table2(c: DrivelineCtx):
+def section_table2(c: Context):
     k = 6
     g = c.exact.groups("table2")
     p = c.exact.params(set_name="table2")
@@ -71,7 +71,7 @@ def section_table2(c: DrivelineCtx):
 
 
 # -- 2. Table 1 -----------------------------------------------------------------------------------
-def section_table1(c: DrivelineCtx):
+def section_table1(c: Context):
     g = {"R_a": 1.0, "R_b": 1.0, "R_c": 1.0, "R_d": 1.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.0}
     rb = c.rigid_beam()
     lm = flexsym.load(c.config, "lumped", assumptions={"rigid_beam": True, "lumped_shaft": True},
@@ -109,8 +109,8 @@ def section_table1(c: DrivelineCtx):
 
 
 # -- 3. sweeps ------------------------------------------------------------------------------------
-def section_sweeps(c: DrivelineCtx):
-    from .sweep import sweep
+def section_sweeps(c: Context):
+    from ..sweep import sweep
     s = ("## 3. Eigenvalues vs R_a and R_b (R_c = R_d = 1000, r̄ = 0.001, R_e = R_f = 0)\n\n"
          f"First {SWEEP_K} λ over {len(SWEEP_VALUES)} log-spaced points in [10⁻², 10²]; "
          "sorted roots are the markers, the MAC-tracked branches the lines. The minimum MAC "
@@ -151,7 +151,7 @@ def section_sweeps(c: DrivelineCtx):
 
 
 # -- 4. FEM cross-check ---------------------------------------------------------------------------
-def section_fem(c: DrivelineCtx):
+def section_fem(c: Context):
     k, ns = 6, [10, 20, 40]
     s = ("## 4. FEM cross-check (n beam Hermite + n shaft linear elements)\n\n")
     fems = {n: flexsym.load(c.config, "fem", n) for n in ns}
@@ -174,7 +174,7 @@ def section_fem(c: DrivelineCtx):
 
 
 # -- 5. mode shapes -------------------------------------------------------------------------------
-def section_modes(c: DrivelineCtx):
+def section_modes(c: Context):
     nflex = 4
     sm = flexsym.load(c.config, "system_modes", nflex + 1)
     p = sm.params(set_name="figures")
@@ -202,6 +202,6 @@ def section_modes(c: DrivelineCtx):
     return s
 
 
-DRIVELINE_SECTIONS = [("Table 2", section_table2), ("Table 1", section_table1),
+SECTIONS = [("Table 2", section_table2), ("Table 1", section_table1),
                       ("eigenvalue sweeps", section_sweeps), ("FEM cross-check", section_fem),
                       ("mode shapes", section_modes)]
