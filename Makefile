@@ -37,12 +37,12 @@ test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow -q
 
 bench: $(STAMP)
-	$(BIN)/python bench/bench_eig.py
-	$(BIN)/python bench/bench_sim.py
-	$(BIN)/python bench/bench_generate.py
-	$(BIN)/python bench/bench_sweep.py
-	$(BIN)/python bench/bench_tune.py
-	$(BIN)/python bench/bench_controller_c.py
+	$(BIN)/python tests/bench/bench_eig.py
+	$(BIN)/python tests/bench/bench_sim.py
+	$(BIN)/python tests/bench/bench_generate.py
+	$(BIN)/python tests/bench/bench_sweep.py
+	$(BIN)/python tests/bench/bench_tune.py
+	$(BIN)/python tests/bench/bench_controller_c.py
 
 clean:
 	rm -rf $(VENV) report build .pytest_cache

@@ -148,3 +148,14 @@ def test_write_atomic_keeps_old_folder_on_failure(tmp_path):
         codegen.write_atomic(target, Boom())
     assert (target / "a.txt").read_text() == "old\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cfg"]   # no half-written temp left
+
+
+def test_every_generated_configuration_is_packaged():
+    """pip installs generated/<name>/ only when pyproject.toml lists it (no setuptools
+    'package would be ignored' warnings either)."""
+    import tomllib
+    root = codegen.PACKAGE_ROOT
+    tool = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+    for name in sorted(p.stem for p in CONFIG_DIR.glob("*.toml")):
+        assert f"flexsym.generated.{name}" in tool["packages"], name
+        assert tool["package-data"][f"flexsym.generated.{name}"] == ["*"], name

@@ -66,7 +66,7 @@ def main():
     fM = sp.lambdify(syms, a.mass[:k, :k], "numpy")
     fK = sp.lambdify(syms, a.stiffness[:k, :k], "numpy")
     fB = sp.lambdify(syms, a.input[:k, :], "numpy")
-    fC = sp.lambdify(syms, a.outputs["tip"][:, :k], "numpy")
+    fC = sp.lambdify(syms, a.outputs[list(der.system.outputs).index("tip"), :k], "numpy")
     M, K = np.asarray(fM(*p), float), np.asarray(fK(*p), float)
     B, Ct = np.asarray(fB(*p), float).ravel(), np.asarray(fC(*p), float).ravel()
     t_lamb = time.perf_counter() - t0
@@ -75,7 +75,7 @@ def main():
         q, qd = x[:k], x[k:]
         return np.concatenate([qd, np.linalg.solve(M, -K @ q + B * u)])
 
-    rows = [("flexsym simulate (cvodes, compiled ODE)", t_c, 0, None)]
+    rows = [("flexsym simulate (cvodes, linear ODE)", t_c, 0, None)]
     for meth in [m.strip() for m in args.methods.split(",") if m.strip()]:
         def run():
             return solve_ivp(rhs, (0.0, tf), np.zeros(2 * k), method=meth, t_eval=t,

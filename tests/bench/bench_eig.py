@@ -248,7 +248,7 @@ def main():
     k = args.k
 
     m = flexsym.load("hub_beam", method="exact")
-    names = list(m.module.PARAMETERS)
+    names = list(m.parameter_names)
     p0 = m.params()
     rng = np.random.default_rng(args.seed)
     P = np.tile(p0, (N, 1))
