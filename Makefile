@@ -31,7 +31,7 @@ arm-toolchain:
 	command -v arm-none-eabi-gcc >/dev/null || (apt-get update && apt-get install -y gcc-arm-none-eabi)
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow" -q
+	$(BIN)/python -m pytest -m "not slow" -q -n 2 --dist loadfile
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow -q

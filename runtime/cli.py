@@ -135,9 +135,12 @@ def _progress(msg):
 
 
 def _model(args):
-    from .model import Model
-    model = Model(args.config, args.method, args.modes, args.backend,
-                  _assumptions(args.assume) or None, progress=_progress)
+    from .model import Model, needs_generation
+    assume = _assumptions(args.assume) or None
+    if needs_generation(args.config, assume):    # validate before deriving anything
+        from ..templates.ondemand import check_parameters
+        check_parameters(args.config, assume, args.set_name, _overrides(args.param))
+    model = Model(args.config, args.method, args.modes, args.backend, assume, progress=_progress)
     values = model.resolve_parameters(args.set_name, _overrides(args.param))
     if getattr(args, "input", None) is not None:
         model.input_index(args.input)

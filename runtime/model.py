@@ -29,15 +29,19 @@ METHODS = ("exact", "assumed_modes", "system_modes", "fem", "lumped")
 ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL = 1e-4, 0.05, 1e-13   # grid ≪ root spacing (≈ π)
 
 
+def needs_generation(config, assumptions=None) -> bool:
+    """True when ``config`` is not a committed generated configuration used as committed."""
+    if isinstance(config, Path) and (config / "metadata.json").is_file():
+        return False
+    return not (isinstance(config, str) and not assumptions and not config.endswith(".toml")
+                and (loader.committed(config) / "metadata.json").is_file())
+
+
 def locate(config, assumptions=None, progress=None) -> Path:
     """The folder of generated artifacts: the committed generated/<name>/ for a plain name,
     otherwise through the front layer (derives and generates on demand, and says so)."""
-    if isinstance(config, Path) and (config / "metadata.json").is_file():
-        return config
-    if isinstance(config, str) and not assumptions and not config.endswith(".toml"):
-        folder = loader.committed(config)
-        if (folder / "metadata.json").is_file():
-            return folder
+    if not needs_generation(config, assumptions):
+        return config if isinstance(config, Path) else loader.committed(config)
     from ..templates.ondemand import artifacts
     return artifacts(config, assumptions, progress)
 

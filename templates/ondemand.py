@@ -34,3 +34,10 @@ def artifacts(config, assumptions=None, progress=None) -> Path:
             progress(f"{cfg.name}: not the committed configuration; generating into {folder}")
         codegen.generate_into(cfg, folder, progress)
     return folder
+
+
+def check_parameters(config, assumptions=None, set_name=None, overrides=None) -> None:
+    """Validate a parameter choice against the configuration before anything is generated
+    (a bad value is a one-line error in seconds, not after a derivation)."""
+    from ..derive.config import load_config
+    load_config(str(config), assumptions).resolve_parameters(set_name, overrides)

@@ -51,6 +51,8 @@ def test_byte_identical_regeneration(generated):
 def test_provenance_headers(fresh):
     digest = codegen.input_hash(load_config("hub_beam"))
     for name, text in fresh.items():
+        if name.endswith(".toml"):          # published data, shipped verbatim
+            continue
         if name.endswith(".json"):
             assert json.loads(text)["input_hash"] == digest
             continue
@@ -85,6 +87,7 @@ def test_copied_configuration_cannot_overwrite_another(tmp_path):
     committed generated/<name>/."""
     from flexsym.runtime.errors import ConfigError
     src = (CONFIG_DIR / "hub_beam.toml").read_text()
+    src = "\n".join(line for line in src.splitlines() if not line.startswith("reference ="))
     copy = tmp_path / "my_beam.toml"
     copy.write_text(src.replace("tip_mass = false", "tip_mass = true"))
     with pytest.raises(ConfigError, match="must equal the file stem"):
