@@ -10,10 +10,16 @@ exactly as the exact transfer function does.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
-NODES, WEIGHTS = (lambda z, w: (0.5 * (z + 1.0), 0.5 * w))(*np.polynomial.legendre.leggauss(200))
+
+@lru_cache(maxsize=None)
+def gauss_legendre(n: int = 200):
+    """Nodes and weights on [0, 1]."""
+    z, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (z + 1.0), 0.5 * w
 
 
 @dataclass
@@ -65,6 +71,7 @@ def mode_shapes(model, k, p):
                           dict(zip(model.inputs, Gr * s))))
     kin = model.function("modal_kinetic")
     lo, hi = _slice(model, ref)
+    NODES, WEIGHTS = gauss_legendre()
     for lam in lams:
         z = null_vector(model, lam, p)
         dens = kin.map(len(NODES))(NODES.reshape(1, -1), lam, z, p)[0].full().ravel()
