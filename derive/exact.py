@@ -80,14 +80,6 @@ class ExactModel:
     rigid_modal_mass: sp.Expr    # 2T for the rigid rotation of everything at unit rate
     row_degrees: list
 
-    @property
-    def basis(self):             # the beam's (hub–beam compatibility)
-        return self.fields["w"].basis
-
-    @property
-    def frame(self):
-        return self.fields["w"].frame
-
 
 def _coefficient_pair(field_eq, func):
     """(a, b) of a·f⁽ⁿ⁾ + b·f_tt (+ frame terms) = 0 for the field's top x-derivative."""

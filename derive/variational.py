@@ -90,10 +90,6 @@ class EquationsOfMotion:
     boundary_conditions: list        # [BoundaryCondition] (integrals eliminated)
     system: System
 
-    @property
-    def field_equation(self):
-        return self.field_equations[self.system.beam.name]
-
     def natural(self, end, field=None):
         field = field or self.system.beam.name
         return [bc for bc in self.boundary_conditions

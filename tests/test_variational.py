@@ -18,7 +18,7 @@ def test_field_equation():
     rhoA = S["rho"] * sp.pi * S["d"] ** 2 / 4
     EI = S["E"] * sp.pi * S["d"] ** 4 / 64
     expected = EI * sp.diff(w, x, 4) + rhoA * ((S["R"] + x) * sp.diff(th, t, 2) + sp.diff(w, t, 2))
-    assert sp.simplify(eom.field_equation + expected) == 0
+    assert sp.simplify(eom.field_equations["w"] + expected) == 0
 
 
 def test_hub_equation_and_boundary_conditions():
