@@ -56,6 +56,10 @@ def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
                    for f in system.fields],
         "exact": {"unknowns": exact.unknowns, "n": exact.matrix.shape[0]} if exact else None,
         "reference_field": reference,
+        # ω² = ω²(λ = 1) · λ^power: λ is the beam eigenvalue (power 4) or, without a beam, the
+        # first field's wavenumber (power 2)
+        "lambda_power": (system.beam.order if system.has_beam else
+                         system.fields[0].order) if system.fields else None,
         "sign_output": tip_outputs[0] if tip_outputs else 0,
         "methods": methods,
         "unavailable": {k: v for k, v in sorted(unavailable.items()) if v},

@@ -207,13 +207,14 @@ class Model:
         return det_and_derivative(M, dM)
 
     def omega(self, lam, p):
+        """ω(λ) = √(ω²(1)) λ^(power/2): λ⁴ ∝ ω² for a beam, λ ∝ ω for a wave field."""
         lam = np.atleast_1d(np.asarray(lam, float))
         w2 = float(self.function("frequency")(1.0, p))
-        return np.sqrt(w2) * lam ** 2
+        return np.sqrt(w2) * lam ** (self.meta["lambda_power"] / 2)
 
     def lam_from_omega(self, omega, p):
         w2 = float(self.function("frequency")(1.0, p))
-        return np.sqrt(np.abs(np.asarray(omega, float)) / np.sqrt(w2))
+        return (np.abs(np.asarray(omega, float)) / np.sqrt(w2)) ** (2 / self.meta["lambda_power"])
 
     def exact_roots(self, k, p, lam_max=None):
         """First k roots of D(λ) (the generated C root finder)."""

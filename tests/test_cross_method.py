@@ -18,6 +18,7 @@ CASES = [
     ("hub_beam", {"proof_mass": True}, "appendix_a", [7.0, 90.0, 400.0]),
     ("hub_beam", {"tip_mass": True}, "apparatus", [5.0, 60.0, 250.0]),
     ("rotor_shaft_hub_beam", None, "lab", [30.0, 100.0, 300.0]),
+    ("rotor_shaft_hub_beam", {"rigid_beam": True}, "lab", [30.0, 100.0, 300.0]),
 ]
 METHODS = {"fem": (40, 2e-6), "system_modes": (14, 5e-4), "assumed_modes": (12, 2e-3)}
 
@@ -51,14 +52,16 @@ def test_every_output_every_input_every_method(case):
     assert len(checked) >= 2 * len(exact.inputs) * len(exact.outputs)
 
 
-def test_fem_converges_like_h4_for_every_output(case):
-    """The FEM error of each output falls by ~2⁴ per halving of the element size."""
+def test_fem_converges_at_the_element_order_for_every_output(case):
+    """The FEM error of each output falls by ~2⁴ per halving of the element size with Hermite
+    beam elements, by ~2² where linear (wave) elements of a shaft are all there is."""
     exact, p, omega = case
     w = omega[1:2]
+    expected = 3.3 if any(f["order"] == 4 for f in exact.meta["fields"]) else 1.7
     for inp in exact.inputs:
         for out in exact.outputs:
             ref = exact.frequency_response(w, out, p, input=inp)[0]
             errs = [abs(exact.sibling("fem", n).frequency_response(w, out, p, input=inp)[0] - ref)
                     for n in (4, 8)]
             rate = np.log2(errs[0] / errs[1])
-            assert rate > 3.3, f"{exact.name} {out}/{inp}: rate {rate:.2f}"
+            assert rate > expected, f"{exact.name} {out}/{inp}: rate {rate:.2f}"
