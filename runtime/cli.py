@@ -162,10 +162,15 @@ def cmd_eig(args):
     if args.k < 1:
         raise ConfigError("-k must be >= 1")
     model, values, p = _model(args)
-    lam = model.eigenvalues(args.k, p)
-    omega = model.omega(lam, p)
+    if model.meta["lambda_power"] is None:          # rigid bodies and springs only
+        omega = model.natural_frequencies(args.k, p)
+        lam = np.full(len(omega), np.nan)
+    else:
+        lam = model.eigenvalues(args.k, p)
+        omega = model.omega(lam, p)
     result = {"config": model.name, "method": args.method, "params": values,
-              "lambda": lam.tolist(), "omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()}
+              "lambda": [None if np.isnan(v) else v for v in lam.tolist()],
+              "omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()}
     if args.verify:
         if args.method not in ("exact", "system_modes"):
             raise ConfigError("--verify applies to the exact roots (method exact or system_modes)")

@@ -247,13 +247,23 @@ class Model:
     def eigenvalues(self, k=4, params=None):
         """λ of the first k flexible modes (rigid-body modes excluded)."""
         p = self.params(params)
+        if self.meta["lambda_power"] is None:
+            raise ConfigError(f"{self.name} has no continuum, so no eigenvalue λ: use "
+                              "natural_frequencies()")
         if self.method in ("exact", "system_modes"):
             return self.exact_roots(k, p)
+        return self.lam_from_omega(self.natural_frequencies(k, p), p)
+
+    def natural_frequencies(self, k=4, params=None):
+        """ω [rad/s] of the first k flexible modes (rigid-body modes excluded)."""
+        p = self.params(params)
+        if self.method in ("exact", "system_modes"):
+            return self.omega(self.exact_roots(k, p), p)
         M, K = self.ritz(p)[:2]
         w2 = flexible_eigenvalues(K, M)
         if len(w2) < k:
             raise ConfigError(f"{self.method} with n = {self.n} has only {len(w2)} flexible modes")
-        return self.lam_from_omega(np.sqrt(w2[:k]), p)
+        return np.sqrt(np.clip(w2[:k], 0.0, None))
 
     def ritz(self, p):
         """(M, K, B, C) numpy arrays of the assumed-mode, FEM or lumped model at p."""
