@@ -15,28 +15,47 @@ into exit status 2).
 """
 from __future__ import annotations
 
+import builtins
 import hashlib
 import json
+import keyword
 import math
 import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..runtime.errors import ConfigError
+from ..runtime.errors import IDENTIFIER_PATTERN, ConfigError
 from .components import COMPONENT_TYPES, ParameterSpec
+from .units import canonical_units
 
-IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
-# Python keywords, C keywords and names the templates use themselves.
-RESERVED = {
-    "and", "as", "assert", "break", "class", "continue", "def", "del", "elif", "else", "except",
-    "False", "finally", "for", "from", "global", "if", "import", "in", "is", "lambda", "None",
-    "nonlocal", "not", "or", "pass", "raise", "return", "True", "try", "while", "with", "yield",
-    "auto", "case", "char", "const", "default", "do", "double", "enum", "extern", "float", "goto",
-    "int", "long", "register", "short", "signed", "sizeof", "static", "struct", "switch",
-    "typedef", "union", "unsigned", "void", "volatile", "ca", "np", "p", "lam", "xi", "x", "t",
-    "s", "I", "E_", "pi", "inline", "restrict",
-}
+IDENTIFIER = re.compile(IDENTIFIER_PATTERN)
+# Names a configuration may not use: they would clash in the generated Python (keywords, soft
+# keywords, builtins, the module's own globals), C/C++ (keywords, <complex.h>'s I, main) or
+# name CasADi itself. Internal locals of the generated functions are a separate namespace.
+RESERVED = (
+    set(keyword.kwlist) | set(keyword.softkwlist) | set(dir(builtins)) | {
+        "auto", "break", "case", "char", "const", "continue", "default", "do", "double",
+        "else", "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long",
+        "register", "restrict", "return", "short", "signed", "sizeof", "static", "struct",
+        "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "main", "NULL",
+        "errno", "complex", "imaginary", "bool", "true", "false",
+        # C++
+        "alignas", "alignof", "and", "and_eq", "asm", "bitand", "bitor", "catch", "char8_t",
+        "char16_t", "char32_t", "class", "compl", "concept", "consteval", "constexpr",
+        "constinit", "const_cast", "co_await", "co_return", "co_yield", "decltype", "delete",
+        "dynamic_cast", "explicit", "export", "friend", "mutable", "namespace", "new",
+        "noexcept", "not", "not_eq", "nullptr", "operator", "or", "or_eq", "private",
+        "protected", "public", "reinterpret_cast", "requires", "static_assert", "static_cast",
+        "template", "this", "thread_local", "throw", "try", "typeid", "typename", "using",
+        "virtual", "wchar_t", "xor", "xor_eq",
+        # the generated module and CasADi
+        "ca", "casadi", "np", "numpy", "CONFIG", "INPUT_HASH", "PARAMETERS", "OUTPUTS", "DIMS",
+        "fem", "ode", "ritz_matrices", "state_space", "compiled_functions", "casadi_real",
+        "casadi_int", "p", "lam", "xi", "x", "t", "s", "I", "E_", "pi",
+    })
+MAX_IDENTIFIER = 32
+MAX_CONFIG_BYTES = 1 << 20
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
 
 TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
@@ -62,10 +81,36 @@ METHOD_KEYS = {
 
 
 def check_identifier(name: str, what: str) -> str:
-    if not isinstance(name, str) or not IDENTIFIER.match(name) or name in RESERVED:
-        raise ConfigError(f"bad identifier for {what}: {name!r} (letters, digits, _; "
-                          f"starts with a letter; not a reserved word)")
+    """``name`` if it is a safe identifier (whole-string match: no trailing newline), else
+    ConfigError."""
+    if not isinstance(name, str) or not IDENTIFIER.fullmatch(name) or name in RESERVED:
+        shown = repr(name)[:40] if isinstance(name, str) else type(name).__name__
+        raise ConfigError(f"bad identifier for {what}: {shown} (ASCII letter first, then "
+                          f"letters, digits, _; at most {MAX_IDENTIFIER} characters; not a "
+                          f"reserved word)")
     return name
+
+
+# Upper bounds of [methods] values: the derivation and generation time grow steeply with them
+# (max_modes = 400 does not finish), so the caps are what generates in about a minute.
+METHOD_CAPS = {"modes": 30, "max_modes": 30, "elements": 60, "lambda_max": 1.0e4}
+DEFAULT_MAX_MODES = 12       # derive/model.py's default for [methods.assumed_modes]
+INTEGER_METHOD_KEYS = {"modes", "max_modes", "elements"}
+
+
+def check_method_value(method: str, key: str, value) -> None:
+    """A ``[methods.<method>]`` value: integer counts in 1..cap, a finite positive lambda_max."""
+    where = f"[methods.{method}] {key}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where} must be a number, got {value!r}")
+    cap = METHOD_CAPS[key]
+    if key in INTEGER_METHOD_KEYS:
+        if not isinstance(value, int):
+            raise ConfigError(f"{where} must be an integer, got {value!r}")
+        if not 1 <= value <= cap:
+            raise ConfigError(f"{where} must be in 1..{cap}, got {value}")
+    elif not (math.isfinite(value) and 0 < value <= cap):
+        raise ConfigError(f"{where} must be finite, > 0 and <= {cap:g}, got {value!r}")
 
 
 def check_value(name: str, value, spec: ParameterSpec) -> float:
@@ -207,6 +252,8 @@ def parse_number(name: str, raw) -> float:
     if isinstance(raw, (int, float)) and not isinstance(raw, bool):
         return float(raw)
     text = str(raw).strip()
+    if len(text) > 64:
+        raise ConfigError(f"parameter {name}: not a number: {text[:20]!r}...")
     if not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)", text,
                         re.IGNORECASE):
         raise ConfigError(f"parameter {name}: not a number: {text!r}")
@@ -244,10 +291,16 @@ def find_config(name_or_path: str) -> Path:
 def load_config(name_or_path: str, assumptions: dict | None = None) -> Configuration:
     path = find_config(name_or_path)
     try:
-        text = path.read_text()
+        if path.stat().st_size > MAX_CONFIG_BYTES:
+            raise ConfigError(f"{path.name}: larger than {MAX_CONFIG_BYTES} bytes")
+        text = path.read_bytes().decode("utf-8")
         data = tomllib.loads(text)
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path.name}: not UTF-8 text (byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path.name}: TOML syntax error: {exc}") from None
+        raise ConfigError(f"{path.name}: TOML syntax error: {str(exc).splitlines()[0]}") from None
+    except RecursionError:
+        raise ConfigError(f"{path.name}: TOML nested too deeply") from None
     except OSError as exc:
         raise ConfigError(f"cannot read {path}: {exc.strerror}") from None
     cfg = parse_config(data, source=str(path))
@@ -354,9 +407,12 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         table = _expect_table(table, f"[methods.{mname}]")
         _no_unknown(table, METHOD_KEYS[mname], f"[methods.{mname}]")
         for k, v in table.items():
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or v <= 0:
-                raise ConfigError(f"[methods.{mname}] {k} must be a positive number")
+            check_method_value(mname, k, v)
         methods[mname] = dict(table)
+    am = methods.get("assumed_modes", {})
+    if am.get("modes", 0) > am.get("max_modes", DEFAULT_MAX_MODES):
+        raise ConfigError(f"[methods.assumed_modes] modes = {am['modes']} exceeds max_modes = "
+                          f"{am.get('max_modes', DEFAULT_MAX_MODES)}")
 
     scaling = None
     if "dimensionless" in data:
@@ -378,6 +434,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         kinds = {pname in group_specs for pname in table}
         if len(kinds) > 1:
             raise ConfigError(f"set {sname!r} mixes dimensionless groups and physical parameters")
+        given = {}
         for pname, entry in table.items():
             if pname not in specs and pname not in group_specs:
                 raise ConfigError(f"unknown parameter {pname!r} in set {sname!r} "
@@ -386,12 +443,16 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                 _no_unknown(entry, {"value", "unit", "note"}, f"{sname}.{pname}")
                 if "value" not in entry:
                     raise ConfigError(f"parameter {pname} in set {sname!r} has no value")
-                value, unit = entry["value"], str(entry.get("unit", ""))
+                if not isinstance(entry.get("note", ""), str):
+                    raise ConfigError(f"parameter {pname} in set {sname!r}: note must be text")
+                value, given[pname] = entry["value"], entry.get("unit", "")
             else:
-                value, unit = entry, ""
-            values[pname] = (check_value(pname, value, specs.get(pname) or group_specs[pname]),
-                             unit)
-        psets[sname] = values
+                value, given[pname] = entry, ""
+            values[pname] = check_value(pname, value, specs.get(pname) or group_specs[pname])
+        # only the canonical unit (whitelisted characters) is kept; notes are never stored
+        units = canonical_units(sname, given, {n: (specs.get(n) or group_specs[n]).kind
+                                               for n in given})
+        psets[sname] = {n: (v, units[n]) for n, v in values.items()}
     default = data.get("default_set", next(iter(psets), None))
     if default not in psets:
         raise ConfigError(f"default_set {default!r} is not a parameter set")

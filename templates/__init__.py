@@ -6,6 +6,8 @@ is validated as an identifier in :mod:`flexsym.derive.config`, and internal name
 """
 from __future__ import annotations
 
+import json
+import re
 from pathlib import Path
 
 import jinja2
@@ -42,11 +44,73 @@ class CasadiPrinter(PythonCodePrinter):
         return super()._print_Pow(expr, rational)
 
 
+def _one_line(text) -> str:
+    """``text`` on one line of printable characters (controls, incl. newlines, become spaces)."""
+    return "".join(" " if (ord(c) < 32 or ord(c) == 127 or c in "\u2028\u2029\x85") else c
+                   for c in str(text))
+
+
+def c_comment(text) -> str:
+    """Text safe inside a C ``/* ... */`` comment (and a ``//`` one): one line, no comment
+    delimiters, no trailing backslash (line splice), no trigraphs."""
+    out, before = _one_line(text), None
+    while out != before:
+        before = out
+        out = out.replace("*/", "* /").replace("/*", "/ *").replace("??", "? ?")
+    return out.rstrip("\\ ")
+
+
+def c_str(text) -> str:
+    """The body of a C string literal (ASCII; quotes, backslashes, controls and ``??`` escaped)."""
+    out = []
+    for ch in str(text):
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ch == "?":
+            out.append("\\?")
+        elif 32 <= ord(ch) < 127:
+            out.append(ch)
+        else:
+            out.extend(f"\\{b:03o}" for b in ch.encode("utf-8"))
+    return "".join(out)
+
+
+def py_str(text) -> str:
+    """A complete Python string literal (ASCII, double quotes) holding ``text``."""
+    return json.dumps(str(text), ensure_ascii=True)
+
+
+def py_doc(text) -> str:
+    """Text safe inside a triple-quoted Python docstring: one line, backslashes and quotes
+    escaped."""
+    return _one_line(text).replace("\\", "\\\\").replace('"', '\\"')
+
+
+def make_text(text) -> str:
+    """Text safe in a Makefile comment or recipe word: one line, ``$`` doubled, ``#``, ``;``,
+    backquotes and backslashes escaped away."""
+    out = _one_line(text).replace("$", "$$").replace("\\", "/")
+    for ch in "#;`|&<>":
+        out = out.replace(ch, " ")
+    return out.rstrip()
+
+
+def md(text) -> str:
+    """Text safe as inline Markdown: one line, Markdown and HTML punctuation backslash-escaped."""
+    return re.sub(r"([\\`*_{}\[\]()#+\-.!|<>~])", r"\\\1", _one_line(text))
+
+
+FILTERS = {"c_comment": c_comment, "c_str": c_str, "py_str": py_str, "py_doc": py_doc,
+           "make_text": make_text, "md": md}
+
+
 def environment() -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
         undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
         keep_trailing_newline=True, autoescape=False)
+    env.filters.update(FILTERS)   # for every text from a configuration that lands in code
+    return env
 
 
 def render(template: str, **context) -> str:

@@ -19,6 +19,7 @@ from pathlib import Path
 import casadi as ca
 import sympy as sp
 
+from ..runtime.errors import ConfigError
 from . import TEMPLATE_DIR, function_block, render
 
 PACKAGE_ROOT = TEMPLATE_DIR.parent
@@ -152,7 +153,10 @@ def generate(cfg, progress=None) -> dict:
 
 
 def write_atomic(target: Path, files: dict) -> None:
-    """Replace ``target`` by a directory holding exactly ``files``; never half-written."""
+    """Replace ``target`` (a folder flexsym owns: generated/<name>, a cache folder) by a
+    directory holding exactly ``files``; never half-written, never replaces a file."""
+    if target.exists() and not target.is_dir():
+        raise ConfigError(f"{target} exists and is not a directory (refusing to replace it)")
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     os.chmod(tmp, 0o755)
@@ -179,9 +183,14 @@ def read_manifest(path: Path = MANIFEST) -> dict:
 
 def write_manifest(manifest: dict, path: Path = MANIFEST) -> None:
     fd, tmp = tempfile.mkstemp(prefix=".manifest.", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, path)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def manifest_entry(cfg, files: dict) -> dict:
@@ -199,7 +208,16 @@ def _relative(path: str) -> str:
         return str(path)
 
 
-def generate_into(cfg, out_dir: Path | None = None, progress=None) -> Path:
+def generate_into(cfg, out_dir: Path | None = None, progress=None, force: bool = False) -> Path:
+    """Generate ``cfg`` into generated/<name> (and its manifest entry), or into ``out_dir``.
+
+    Into ``out_dir`` only the generator's own files are written, each atomically, with
+    metadata.json last (readers take it as the mark of a complete folder); everything else
+    there stays. ``force`` replaces ``out_dir`` as a whole. A file in the way is refused."""
+    from ..runtime.files import write_files
+
+    if out_dir is not None and Path(out_dir).exists() and not Path(out_dir).is_dir():
+        raise ConfigError(f"{out_dir} exists and is not a directory (refusing to replace it)")
     files = generate(cfg, progress)
     if out_dir is None:
         target = GENERATED_DIR / cfg.name
@@ -209,19 +227,29 @@ def generate_into(cfg, out_dir: Path | None = None, progress=None) -> Path:
         write_manifest(manifest)
     else:
         target = Path(out_dir)
-        write_atomic(target, files)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        ordered = dict(sorted(files.items(), key=lambda kv: kv[0] == "metadata.json"))
+        write_files(target, ordered, force=force)
     return target
 
 
-def check(progress=None) -> list[str]:
-    """Problems of generated/ against its inputs (empty when up to date)."""
-    from ..derive.config import load_config
+def check(progress=None, names=None) -> list[str]:
+    """Problems of generated/ against its inputs (empty when up to date); ``names`` limits
+    the check to those configurations (each must be in the manifest: else ConfigError)."""
+    from ..derive.config import check_identifier, load_config
 
     problems = []
     manifest = read_manifest()
     if not manifest:
         return ["generated/manifest.json is missing or empty"]
+    for name in names or ():
+        check_identifier(name, "configuration name")
+        if name not in manifest:
+            raise ConfigError(f"--check: {name!r} is not in generated/manifest.json "
+                              f"(known: {', '.join(sorted(manifest))})")
     for name, entry in sorted(manifest.items()):
+        if names and name not in names:
+            continue
         src = entry.get("configuration_source", name)
         cfg = load_config(str(PACKAGE_ROOT / src) if src.endswith(".toml") else name)
         if entry["input_hash"] != input_hash(cfg):
