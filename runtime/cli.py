@@ -13,12 +13,19 @@ Bad input exits with status 2 and one line on stderr.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
+import os
 import sys
+import tempfile
 
 import numpy as np
 
 from ..derive.config import ConfigError, load_config
+from . import options
+from .errors import BuildError, SolverError
+from .files import prepare_out_dir, prepare_out_file, save_figure_atomic
 
 OUTPUT_ALIASES = {"hub": "theta", "theta": "theta", "tip": "tip"}
 
@@ -53,7 +60,9 @@ def build_parser():
     g = sub.add_parser("generate", help="regenerate generated/ (or --check for drift)")
     g.add_argument("configs", nargs="*")
     g.add_argument("--check", action="store_true")
-    g.add_argument("--out", default=None, help="write into DIR instead of generated/")
+    g.add_argument("--out", default=None, help="write into DIR instead of generated/ (only "
+                   "its own files; the rest of DIR stays)")
+    g.add_argument("--force", action="store_true", help="with --out: replace DIR as a whole")
     e = sub.add_parser("eig", help="natural frequencies")
     _common(e)
     e.add_argument("-k", type=int, default=4)
@@ -91,8 +100,11 @@ def build_parser():
     r = sub.add_parser("report", help="write the report folder (markdown + PNG)")
     r.add_argument("config")
     r.add_argument("--out", default=None)
+    r.add_argument("--force", action="store_true", help="replace the --out folder as a whole")
     for extension in _extensions():
         extension.register(sub, _common)
+    for verb, verb_parser in sub.choices.items():   # one set of range checks for every verb
+        options.add_numeric_types(verb, verb_parser)
     return parser
 
 
@@ -131,6 +143,7 @@ def _progress(msg):
 
 def _model(args):
     from .model import Model
+    options.check_modes(args.method, args.modes)
     cfg = load_config(args.config, _assumptions(args.assume))
     values = cfg.resolve_parameters(args.set_name, _overrides(args.param))  # validate first
     model = Model(cfg, args.method, args.modes, args.backend, progress=_progress)
@@ -138,10 +151,8 @@ def _model(args):
 
 
 def cmd_eig(args):
-    if args.k < 1:
-        raise ConfigError("-k must be >= 1")
     model, values, p = _model(args)
-    lam = model.eigenvalues(args.k, p)
+    lam = _solve("eigenvalues", values, model.eigenvalues, args.k, p)
     omega = model.omega(lam, p)
     result = {"config": model.config.name, "method": args.method, "params": values,
               "lambda": lam.tolist(), "omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()}
@@ -166,7 +177,7 @@ def cmd_eig(args):
 
 def cmd_zeros(args):
     model, values, p = _model(args)
-    z = model.zeros(OUTPUT_ALIASES[args.output], args.k, p)
+    z = _solve("zeros", values, model.zeros, OUTPUT_ALIASES[args.output], args.k, p)
     if args.json:
         print(json.dumps({"config": model.config.name, "output": args.output,
                           "zeros": [[float(v.real), float(v.imag)] for v in z]}))
@@ -178,7 +189,7 @@ def cmd_zeros(args):
 def cmd_modes(args):
     args.method = "system_modes"
     model, values, p = _model(args)
-    modes = model.mode_shapes(args.k, p)
+    modes = _solve("mode shapes", values, model.mode_shapes, args.k, p)
     rows = [{"lambda": md.lam, "omega": md.omega, "phi0": md.phi0, "dphi0": md.dphi0,
              "phiL": md.phiL} for md in modes]
     if args.json:
@@ -191,9 +202,13 @@ def cmd_modes(args):
 
 
 def cmd_bode(args):
+    out = prepare_out_file(args.out) if args.out else None
     model, values, p = _model(args)
     w = np.logspace(np.log10(args.wmin), np.log10(args.wmax), args.points)
-    H = model.frequency_response(w, OUTPUT_ALIASES[args.output], p, zeta=args.zeta)
+    H = _solve("frequency response", values, model.frequency_response, w,
+               OUTPUT_ALIASES[args.output], p, zeta=args.zeta)
+    if not np.all(np.isfinite(H)):
+        raise SolverError(f"frequency response is not finite at {_point(values)}")
     if args.out:
         import matplotlib
         matplotlib.use("Agg")
@@ -203,20 +218,25 @@ def cmd_bode(args):
         ax.set_xlabel("omega [rad/s]")
         ax.set_ylabel(f"|{args.output}/u| [dB]")
         ax.grid(True, which="both", alpha=0.3)
-        fig.savefig(args.out, dpi=110, bbox_inches="tight")
+        save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
     if args.json:
         print(json.dumps({"omega": w.tolist(), "re": H.real.tolist(), "im": H.imag.tolist()}))
     elif not args.out:
-        for wi, hi in zip(w[::max(1, len(w) // 20)], H[::max(1, len(w) // 20)]):
-            print(f"{wi:>12.4f} {20 * np.log10(abs(hi)):>10.3f} dB")
+        with np.errstate(divide="ignore"):
+            for wi, hi in zip(w[::max(1, len(w) // 20)], H[::max(1, len(w) // 20)]):
+                print(f"{wi:>12.4f} {20 * np.log10(abs(hi)):>10.3f} dB")
 
 
 def cmd_simulate(args):
+    out = prepare_out_file(args.out) if args.out else None
     if args.method == "exact":
         args.method = "system_modes"
     model, values, p = _model(args)
     t = np.linspace(0.0, args.tfinal, args.points)
-    _, y, _ = model.simulate(args.torque, t, p, zeta=args.zeta)
+    _, y, _ = _solve("simulation (cvodes)", values, model.simulate, args.torque, t, p,
+                     zeta=args.zeta)
+    if not np.all(np.isfinite(y)):
+        raise SolverError(f"simulation (cvodes) gave non-finite outputs at {_point(values)}")
     if args.out:
         import matplotlib
         matplotlib.use("Agg")
@@ -227,7 +247,7 @@ def cmd_simulate(args):
             ax.set_ylabel(name)
             ax.grid(alpha=0.3)
         axes[-1].set_xlabel("t [s]")
-        fig.savefig(args.out, dpi=110, bbox_inches="tight")
+        save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
     if args.json:
         print(json.dumps({"t": t.tolist(), **{n: y[:, i].tolist()
                                               for i, n in enumerate(model.outputs)}}))
@@ -245,11 +265,11 @@ def _vary(text):
     from ..derive.config import parse_number
     start, stop = parse_number(name, parts[0]), parse_number(name, parts[1])
     try:
-        n = int(parts[2])
-    except ValueError:
-        raise ConfigError(f"--vary: N must be an integer, got {parts[2]!r}") from None
-    if n < 2 or not (np.isfinite(start) and np.isfinite(stop)):
-        raise ConfigError("--vary: need N >= 2 and finite bounds")
+        n = options.vary_count(parts[2])
+    except argparse.ArgumentTypeError as exc:
+        raise ConfigError(f"--vary: {exc}") from None
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise ConfigError("--vary: need finite bounds")
     if len(parts) == 4:
         if start <= 0 or stop <= 0:
             raise ConfigError("--vary: log spacing needs positive bounds")
@@ -259,6 +279,9 @@ def _vary(text):
 
 def cmd_sweep(args):
     from .sweep import sweep
+    if args.method != "exact" or args.modes is not None:
+        raise ConfigError("sweep tracks the exact roots only: --method and --modes do not apply")
+    out = prepare_out_dir(args.out) if args.out else None
     cfg = load_config(args.config, _assumptions(args.assume))
     name, values = _vary(args.vary)
     base = _overrides(args.param)
@@ -267,13 +290,17 @@ def cmd_sweep(args):
         raise ConfigError(f"unknown parameter {name!r} for {cfg.name}")
     for v in (values[0], values[-1]):          # validate both ends before any work
         cfg.resolve_parameters(args.set_name, {**base, name: v})
-    res = sweep(cfg.source, name, values, base, k=args.k, jobs=args.jobs,
-                assumptions=_assumptions(args.assume) or None, set_name=args.set_name)
-    if args.out:
-        from pathlib import Path
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        res.write_csv(out / "sweep.csv")
+    res = _solve("sweep", base, sweep, cfg.source, name, values, base, k=args.k, hold=False,
+                 jobs=args.jobs, assumptions=_assumptions(args.assume) or None,
+                 set_name=args.set_name)
+    if out is not None:
+        import tempfile
+        from .files import ensure_dir
+        ensure_dir(out)
+        fd, tmp = tempfile.mkstemp(prefix=".sweep.csv.", dir=out)
+        os.close(fd)
+        res.write_csv(tmp)
+        os.replace(tmp, out / "sweep.csv")
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
@@ -285,7 +312,7 @@ def cmd_sweep(args):
         ax.set_ylabel("λ")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-        fig.savefig(out / "sweep.png", dpi=110, bbox_inches="tight")
+        save_figure_atomic(fig, out / "sweep.png", dpi=110, bbox_inches="tight")
         print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
     if args.json:
         print(json.dumps({"parameter": name, "values": values.tolist(),
@@ -300,7 +327,9 @@ def cmd_sweep(args):
 def cmd_generate(args):
     from ..templates import codegen
     if args.check:
-        problems = codegen.check(progress=_progress)
+        if args.out or args.force:
+            raise ConfigError("--check compares generated/; it takes no --out or --force")
+        problems = codegen.check(progress=_progress, names=args.configs or None)
         if problems:
             for pr in problems:
                 print(f"stale: {pr}", file=sys.stderr)
@@ -308,24 +337,46 @@ def cmd_generate(args):
             return 1
         print("generated/ is up to date")
         return 0
-    names = args.configs or sorted(codegen.read_manifest()) or ["hub_beam"]
-    for name in names:
-        cfg = load_config(name)
-        target = codegen.generate_into(cfg, args.out, progress=_progress)
+    names = args.configs or sorted(codegen.read_manifest())
+    if not names:
+        raise ConfigError("name the configurations to generate")
+    if args.force and not args.out:
+        raise ConfigError("--force applies to --out only (generated/ is always replaced)")
+    if args.out and len(names) != 1:
+        raise ConfigError("--out takes exactly one configuration")
+    out = prepare_out_dir(args.out, force=args.force) if args.out else None
+    configs = [load_config(name) for name in names]        # validate all before any work
+    for cfg in configs:
+        target = codegen.generate_into(cfg, out, progress=_progress, force=args.force)
         print(f"{cfg.name}: wrote {target}")
     return 0
 
 
 def cmd_report(args):
     from .report import write_report
+    from .files import move_into
+    import tempfile
     cfg = load_config(args.config)
-    out = args.out or f"report/{cfg.name}"
+    if args.out is None:
+        os.makedirs("report", exist_ok=True)
+    out = prepare_out_dir(args.out or f"report/{cfg.name}", force=args.force)
+    # the report is written into a fresh folder beside the target, then moved in file by file
+    # (each atomically) or, with --force, swapped in as a whole
+    stage = tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.resolve().parent)
+    failed = None
     try:
-        path = write_report(cfg.name, out, progress=_progress)
-    except RuntimeError as exc:      # sections failed; the report was still written
-        print(f"flexsym: {exc}", file=sys.stderr)
+        try:
+            write_report(cfg.name, stage, progress=_progress)
+        except RuntimeError as exc:      # sections failed; the report was still written
+            failed = exc
+        move_into(stage, out, force=args.force)
+    finally:
+        import shutil
+        shutil.rmtree(stage, ignore_errors=True)
+    if failed is not None:
+        print(f"flexsym: {failed}", file=sys.stderr)
         return 1
-    print(f"report written to {path}")
+    print(f"report written to {out / 'report.md'}")
 
 
 COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_bode,
@@ -333,18 +384,90 @@ COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_
             "simulate": cmd_simulate, "generate": cmd_generate, "report": cmd_report}
 
 
+def _point(values) -> str:
+    """A parameter point in one short line (for solver error messages)."""
+    text = ", ".join(f"{k}={v:.6g}" if isinstance(v, (int, float)) else f"{k}={v}"
+                     for k, v in dict(values or {}).items())
+    return f"({text[:200]})" if text else "(the parameter set's values)"
+
+
+@contextlib.contextmanager
+def _stderr_held(hold=True):
+    """While a solver runs, what it writes to stderr — CasADi and SUNDIALS warnings, through
+    Python's sys.stderr or straight to file descriptor 2 — is held back: dropped when the
+    solver fails (the one-line error replaces it), replayed when it succeeds."""
+    if not hold:
+        yield
+        return
+    try:
+        sys.stderr.flush()
+    except (AttributeError, OSError, ValueError):
+        pass
+    saved = os.dup(2)
+    native = tempfile.TemporaryFile()
+    os.dup2(native.fileno(), 2)
+    old_stream, text = sys.stderr, io.StringIO()
+    sys.stderr = text
+    ok = False
+    try:
+        yield
+        ok = True
+    finally:
+        sys.stderr = old_stream
+        os.dup2(saved, 2)
+        os.close(saved)
+        if ok:
+            native.seek(0)
+            held = native.read().decode("utf-8", "replace") + text.getvalue()
+            if held:
+                old_stream.write(held)
+                old_stream.flush()
+        native.close()
+
+
+def _solve(what, values, fn, *args, hold=True, **kwargs):
+    """``fn(*args)``; a numerical failure inside (CVODES/casadi RuntimeError, a singular
+    matrix, overflow) becomes a one-line SolverError naming ``what`` and the point."""
+    try:
+        with _stderr_held(hold), np.errstate(over="ignore", invalid="ignore",
+                                                divide="ignore"):
+            return fn(*args, **kwargs)
+    except (ConfigError, BuildError, KeyboardInterrupt):
+        raise
+    except (RuntimeError, np.linalg.LinAlgError, ArithmeticError, ValueError,
+            MemoryError) as exc:
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[-1][:160]
+        raise SolverError(f"{what} failed at {_point(values)}: {first}") from None
+
+
+def _one_line(exc) -> str:
+    return " ".join(str(exc).split())[:500] or type(exc).__name__
+
+
 def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
+        options.check_args(args)
         commands = dict(COMMANDS)
         for extension in _extensions():
             commands.update(extension.COMMANDS)
         return commands[args.verb](args) or 0
-    except (UsageError, ConfigError) as exc:
-        print(f"flexsym: error: {exc}", file=sys.stderr)
+    except (UsageError, ConfigError, BuildError) as exc:
+        print(f"flexsym: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:           # `flexsym ... | head`: the reader left; not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except SystemExit:
+        raise
+    except Exception as exc:      # never a traceback (FLEXSYM_DEBUG=1 shows it)
+        if os.environ.get("FLEXSYM_DEBUG"):
+            raise
+        print(f"flexsym: error: internal error {type(exc).__name__}: {_one_line(exc)[:300]}",
+              file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -137,6 +137,25 @@ def save_figure_atomic(fig, path, **kwargs) -> Path:
     return path
 
 
+def move_into(stage, target, force: bool = False) -> Path:
+    """Move the files of a finished staging folder into ``target``: each by an atomic rename
+    (other files in ``target`` stay), or with ``force`` the folder as a whole."""
+    stage, target = Path(stage), Path(target)
+    if force:
+        old = None
+        if target.exists():
+            old = target.parent / f".{target.name}.old.{os.getpid()}"
+            os.replace(target, old)
+        os.replace(stage, target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        return target
+    ensure_dir(target)
+    for entry in sorted(stage.iterdir()):
+        os.replace(entry, target / entry.name)
+    return target
+
+
 def write_files(target, files: dict, force: bool = False) -> Path:
     """Write {name: text} into directory ``target``.
 

@@ -22,6 +22,7 @@ import scipy.linalg as sla
 from ..derive.admissible import gauss_legendre
 from ..derive.config import load_config
 from .errors import ConfigError
+from .options import MAX_ZEROS, check_count, check_response, check_simulation, check_zeta
 from . import loader
 from .roots import det_and_derivative, find_roots
 
@@ -227,6 +228,7 @@ class Model:
     # -- eigenvalues (all methods) ----------------------------------------------------------
     def eigenvalues(self, k=4, params=None):
         """λ of the first k flexible modes (rigid-body modes excluded)."""
+        check_count(k, "k")
         p = self.params(params)
         if self.method in ("exact", "system_modes"):
             return self.exact_roots(k, p)
@@ -257,6 +259,7 @@ class Model:
         Newton (AD derivative) from a polar grid of seeds over the first quadrant for zeros off
         those rays; the polished values are deduplicated.
         """
+        check_count(k, "k", MAX_ZEROS)
         p = self.params(params)
         oi = self._output_index(output)
         fc = self.function("characteristic_complex")
@@ -349,6 +352,7 @@ class Model:
     # -- system modes -----------------------------------------------------------------------
     def mode_shapes(self, k=None, params=None):
         """Unit-modal-mass modes: the rigid mode first, then k flexible ones (exact shapes)."""
+        check_count(k, "k", allow_none=True)
         p = self.params(params)
         k = k or self.n or 4
         lams = self.exact_roots(k, p)
@@ -409,6 +413,7 @@ class Model:
     # -- state space ------------------------------------------------------------------------
     def state_space(self, params=None, zeta=0.0):
         """(A, B, C, D) numpy arrays; modal damping ζ on flexible modes (system modes, Ritz)."""
+        check_zeta(zeta)
         p = self.params(params)
         if self.method == "exact":
             raise ConfigError("the exact model is transcendental: use system_modes for a "
@@ -448,6 +453,7 @@ class Model:
     # -- frequency response -----------------------------------------------------------------
     def frequency_response(self, omega, output="tip", params=None, zeta=0.0):
         """output/u at s = iω: exact C M(λ)⁻¹ b for ``exact``, else the truncated model."""
+        check_response(omega, zeta)
         p = self.params(params)
         oi = self._output_index(output)
         omega = np.asarray(omega, float)
@@ -466,6 +472,7 @@ class Model:
     def simulate(self, u, t, params=None, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12):
         """Outputs at times t for input u (callable of t, or samples on t held constant over
         each interval), integrated by CasADi's cvodes. Returns (t, y[len(t), n_outputs], x)."""
+        check_simulation(u, t, zeta)
         p = self.params(params)
         t = np.asarray(t, float)
         if callable(u):
