@@ -58,7 +58,7 @@ def classify(name: str, unit, kind: str) -> tuple[str | None, str]:
     ``None`` as the system means "no unit given" (or a dimensionless quantity)."""
     if not isinstance(unit, str):
         raise ConfigError(f"parameter {name}: unit must be a string")
-    text = unit.strip()
+    text = unit.strip(" ")
     if kind not in SYSTEMS["SI"]:
         raise ConfigError(f"parameter {name}: no unit rule for kind {kind!r}")
     if kind == "dimensionless":

@@ -22,7 +22,7 @@ import tempfile
 
 import numpy as np
 
-from ..derive.config import ConfigError, load_config
+from ..derive.config import IDENTIFIER, ConfigError, load_config
 from . import options
 from .errors import BuildError, SolverError
 from .files import prepare_out_dir, prepare_out_file, save_figure_atomic
@@ -123,7 +123,9 @@ def _overrides(items):
         if "=" not in item:
             raise ConfigError(f"--param expects NAME=VALUE, got {item!r}")
         k, v = item.split("=", 1)
-        out[k.strip()] = v.strip()
+        if not IDENTIFIER.fullmatch(k.strip(" ")):
+            raise ConfigError(f"--param: bad parameter name {k[:40]!r}")
+        out[k.strip(" ")] = v.strip()
     return out
 
 
