@@ -106,8 +106,8 @@ def test_fem_tip_response_matches_exact_on_hub_beam():
 # -- (d) an independent reference for the tip mass ---------------------------------------------
 def clamped_tip_body_equation(lam, alpha, j):
     """Frequency equation of a clamped–free Euler–Bernoulli beam carrying a tip body of mass
-    ratio α = M/(ρAL) and rotary inertia ratio j = J_t/(ρAL³) (Blevins, Formulas for Natural
-    Frequency and Mode Shape, Table 8-1 case 3 generalised; Laura, Pombo & Susemihl 1974):
+    ratio α = M/(ρAL) and rotary inertia ratio j = J_t/(ρAL³) (the textbook equation, e.g.
+    Laura, Pombo & Susemihl 1974; tip conditions EI w3 = -ω²M w, EI w2 = ω²J_t w1):
 
         1 + cos λ cosh λ + αλ (cos λ sinh λ − sin λ cosh λ)
           − jλ³ (cosh λ sin λ + sinh λ cos λ) + αjλ⁴ (1 − cos λ cosh λ) = 0
@@ -140,4 +140,29 @@ def test_tip_mass_exact_against_clamped_closed_form(alpha, j):
     lam = model.eigenvalues(3, {"J": 1e8, "M_tip": alpha * rhoAL,    # J → ∞: the hub is a clamp
                                 "J_tip": j * rhoAL * v["L"] ** 2})
     ref = _first_roots(lambda g: clamped_tip_body_equation(g, alpha, j), 3)
+    np.testing.assert_allclose(lam, ref, rtol=1e-7)
+
+
+def pinned_tip_body_equation(lam, alpha, j):
+    """The same tip body on a pinned–free beam (y(0) = y''(0) = 0): a hub of no inertia and no
+    radius, so the tip body turns with the *absolute* slope y' = θ + w'. With Y = A sin λξ +
+    B sinh λξ the two tip conditions Y'' = λ⁴ j Y', Y''' = −λ⁴ α Y give this 2×2 determinant
+    (α = j = 0: tan λ = tanh λ)."""
+    s, c, sh, ch = np.sin(lam), np.cos(lam), np.sinh(lam), np.cosh(lam)
+    return ((-s - j * lam ** 3 * c) * (ch + alpha * lam * sh)
+            - (sh - j * lam ** 3 * ch) * (-c + alpha * lam * s))
+
+
+@pytest.mark.parametrize("alpha, j", [(0.0, 0.0), (0.5, 0.05), (2.0, 0.01)])
+def test_tip_mass_rides_the_frame_pinned_closed_form(alpha, j):
+    """Bug: the tip body's angular velocity without the frame rotation (θ̇ + ẇ' → ẇ') — only
+    visible when the hub turns, so: J → 0, R = 0 (a pinned root)."""
+    model = flexsym.load("hub_beam", "exact", assumptions={"tip_mass": True})
+    v = model.resolve_parameters()
+    rhoAL = v["rho"] * np.pi * v["d"] ** 2 / 4 * v["L"]
+    lam = model.eigenvalues(3, {"J": 1e-12, "R": 0.0, "M_tip": alpha * rhoAL,
+                                "J_tip": j * rhoAL * v["L"] ** 2})
+    ref = _first_roots(lambda g: pinned_tip_body_equation(g, alpha, j), 3)
+    if alpha == j == 0.0:
+        np.testing.assert_allclose(ref, [3.92660231, 7.06858275, 10.21017612], atol=1e-7)
     np.testing.assert_allclose(lam, ref, rtol=1e-7)
