@@ -4,7 +4,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test test-slow generate check bench clean venv arm-toolchain
+.PHONY: demo test test-slow generate check bench clean venv arm-toolchain mutate
 
 venv: $(STAMP)
 
@@ -35,6 +35,10 @@ test: $(STAMP)
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow -q
+
+# one-line plausible bugs, each must be killed by the suite (a few minutes; not part of test)
+mutate: $(STAMP)
+	$(BIN)/python tests/mutate/run.py
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_eig.py
