@@ -341,7 +341,7 @@ def pristine():
                                               olib.with_name(olib.name + ".json").read_bytes())
 
 
-def _damage(lib, data, damage, other):
+def _damage(lib, data, damage, other, digest):
     record = lib.with_name(lib.name + ".json")
     if damage == "truncate":      # SIGBUS (exit 135) before: mapped beyond the end of file
         lib.write_bytes(data[: len(data) // 3])
@@ -352,14 +352,19 @@ def _damage(lib, data, damage, other):
     elif damage == "other_config":  # another configuration's library and a record to match
         lib.write_bytes(other[0])
         record.write_bytes(other[1])
+    elif damage == "forged_record":  # another configuration's library, a record claiming ours
+        import json
+        lib.write_bytes(other[0])
+        record.write_text(json.dumps({"size": len(other[0]), "input_hash": digest,
+                                      "sha256": hashlib.sha256(other[0]).hexdigest()}))
     elif damage == "flipped":       # same size, one byte changed
         lib.write_bytes(data[:1000] + bytes([data[1000] ^ 1]) + data[1001:])
     else:
         record.write_text("{not json")
 
 
-@pytest.mark.parametrize("damage", ["truncate", "garbage", "empty", "other_config", "flipped",
-                                    "record"])
+@pytest.mark.parametrize("damage", ["truncate", "garbage", "empty", "other_config",
+                                    "forged_record", "flipped", "record"])
 def test_damaged_library_rebuilt_before_loading(damage, pristine, own_cache, monkeypatch):
     """Verified on its bytes before dlopen (a truncated .so mapped in this process would
     kill pytest with SIGBUS), rebuilt exactly once, then loaded. The compiler is replaced by
@@ -373,14 +378,22 @@ def test_damaged_library_rebuilt_before_loading(damage, pristine, own_cache, mon
         build.mkdir(parents=True, exist_ok=True)
         loader.install(lib, data, digest_)
     monkeypatch.setattr(loader, "_build", fake_build)
+    opened = []                           # what dlopen sees: only ever the pristine bytes
+    real_cdll = loader.ctypes.CDLL
+
+    def cdll(path, *args, **kwargs):
+        opened.append(hashlib.sha256(Path(path).read_bytes()).hexdigest())
+        return real_cdll(path, *args, **kwargs)
+    monkeypatch.setattr(loader.ctypes, "CDLL", cdll)
     lib = own_cache / "lib" / f"hub_beam-{digest[:16]}" / "libhub_beam.so"
     lib.parent.mkdir(parents=True)
     loader.install(lib, data, digest)     # a good build (not loaded here: damage happens to
-    _damage(lib, data, damage, other)     # a file no process maps, as between two runs)
+    _damage(lib, data, damage, other, digest)   # a file no process maps (as between runs)
     assert loader.library(folder, "hub_beam", digest) == lib
     assert builds == ["hub_beam"] and lib.read_bytes() == data
     assert loader.library(folder, "hub_beam", digest) == lib  # verified: no second build
     assert len(builds) == 1
+    assert opened and set(opened) == {hashlib.sha256(data).hexdigest()}
 
 
 @pytest.mark.slow

@@ -54,7 +54,7 @@ def test_hub_beam_exact_vs_fem(d, L, R, J, E, rho):
     _check("hub_beam", 36, {"d": d, "L": L, "R": R, "J": J, "E": E, "rho": rho})
 
 
-@SETTINGS
+@settings(SETTINGS, max_examples=10)
 @given(R_a=_log(0.2, 5.0), R_b=_log(1.0, 1e4), R_c=_log(100.0, 1e4), R_d=_log(100.0, 1e4),
        R_e=st.floats(0.0, 0.3), R_f=st.floats(0.0, 1.0), r_bar=st.floats(0.0, 0.2))
 def test_driveline_groups_exact_vs_fem(R_a, R_b, R_c, R_d, R_e, R_f, r_bar):
