@@ -356,11 +356,10 @@ def cmd_generate(args):
 
 def cmd_report(args):
     from .report import write_report
-    from .files import move_into
-    import tempfile
+    from .files import ensure_dir, move_into
     cfg = load_config(args.config)
-    if args.out is None:
-        os.makedirs("report", exist_ok=True)
+    if args.out is None:                     # the default report/<name>: report/ may be new
+        ensure_dir(prepare_out_dir("report"))
     out = prepare_out_dir(args.out or f"report/{cfg.name}", force=args.force)
     # the report is written into a fresh folder beside the target, then moved in file by file
     # (each atomically) or, with --force, swapped in as a whole
