@@ -23,6 +23,7 @@ import numpy as np
 
 from . import loader, modes, response, simulation, zeros
 from .errors import ConfigError
+from .options import MAX_ZEROS, check_count, check_response, check_simulation, check_zeta
 from .parameters import Parameters
 
 METHODS = ("exact", "assumed_modes", "system_modes", "fem", "lumped")
@@ -246,6 +247,7 @@ class Model:
     # -- eigenvalues (all methods) ----------------------------------------------------------
     def eigenvalues(self, k=4, params=None):
         """λ of the first k flexible modes (rigid-body modes excluded)."""
+        check_count(k, "k")
         p = self.params(params)
         if self.meta["lambda_power"] is None:
             raise ConfigError(f"{self.name} has no continuum, so no eigenvalue λ: use "
@@ -256,6 +258,7 @@ class Model:
 
     def natural_frequencies(self, k=4, params=None):
         """ω [rad/s] of the first k flexible modes (rigid-body modes excluded)."""
+        check_count(k, "k")
         p = self.params(params)
         if self.method in ("exact", "system_modes"):
             return self.omega(self.exact_roots(k, p), p)
@@ -281,6 +284,7 @@ class Model:
     # -- services (each in its own module) ---------------------------------------------------
     def zeros(self, output="tip", k=4, params=None, input=None):
         """Transmission zeros of output/input as complex λ (first quadrant, by |λ|)."""
+        check_count(k, "k", MAX_ZEROS)
         return zeros.zeros(self, output, k, self.params(params), self.input_index(input))
 
     def verify_root_count(self, roots, params=None, elements=None):
@@ -289,6 +293,7 @@ class Model:
 
     def mode_shapes(self, k=None, params=None):
         """Unit-modal-mass modes: the rigid mode first, then k flexible ones (exact shapes)."""
+        check_count(k, "k", allow_none=True)
         return modes.mode_shapes(self, k or self.n or 4, self.params(params))
 
     def null_vector(self, lam, p):
@@ -304,6 +309,7 @@ class Model:
 
     def state_space(self, params=None, zeta=0.0):
         """(A, B, C, D) numpy arrays; modal damping ζ on the flexible modes."""
+        check_zeta(zeta)
         return response.state_space(self, self.params(params), zeta)
 
     def lti(self, params=None, zeta=0.0):
@@ -314,12 +320,14 @@ class Model:
 
     def frequency_response(self, omega, output="tip", params=None, zeta=0.0, input=None):
         """output/input at s = iω: exact C M(λ)⁻¹ B for ``exact``, else the truncated model."""
+        check_response(omega, zeta)
         return response.frequency_response(self, np.asarray(omega, float), output,
                                            self.params(params), zeta, self.input_index(input))
 
     def simulate(self, u, t, params=None, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12):
         """Outputs at times t for inputs u (callable of t, or samples on t held over each
         interval; one column per input), by CasADi's cvodes. Returns (t, y[len(t), n_out], x)."""
+        check_simulation(u, t, zeta)
         return simulation.simulate(self, u, np.asarray(t, float), self.params(params), zeta,
                                    x0, rtol, atol)
 

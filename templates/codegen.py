@@ -19,6 +19,7 @@ from pathlib import Path
 import casadi as ca
 import sympy as sp
 
+from ..runtime.errors import ConfigError
 from . import TEMPLATE_DIR, function_block, render
 
 PACKAGE_ROOT = TEMPLATE_DIR.parent
@@ -144,7 +145,10 @@ def generate(cfg, progress=None) -> dict:
 
 
 def write_atomic(target: Path, files: dict) -> None:
-    """Replace ``target`` by a directory holding exactly ``files``; never half-written."""
+    """Replace ``target`` (a folder flexsym owns: generated/<name>, a cache folder) by a
+    directory holding exactly ``files``; never half-written, never replaces a file."""
+    if target.exists() and not target.is_dir():
+        raise ConfigError(f"{target} exists and is not a directory (refusing to replace it)")
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     os.chmod(tmp, 0o755)
@@ -171,9 +175,14 @@ def read_manifest(path: Path = MANIFEST) -> dict:
 
 def write_manifest(manifest: dict, path: Path = MANIFEST) -> None:
     fd, tmp = tempfile.mkstemp(prefix=".manifest.", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, path)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def manifest_entry(cfg, files: dict) -> dict:
@@ -191,7 +200,16 @@ def _relative(path: str) -> str:
         return str(path)
 
 
-def generate_into(cfg, out_dir: Path | None = None, progress=None) -> Path:
+def generate_into(cfg, out_dir: Path | None = None, progress=None, force: bool = False) -> Path:
+    """Generate ``cfg`` into generated/<name> (and its manifest entry), or into ``out_dir``.
+
+    Into ``out_dir`` only the generator's own files are written, each atomically, with
+    metadata.json last (readers take it as the mark of a complete folder); everything else
+    there stays. ``force`` replaces ``out_dir`` as a whole. A file in the way is refused."""
+    from ..runtime.files import write_files
+
+    if out_dir is not None and Path(out_dir).exists() and not Path(out_dir).is_dir():
+        raise ConfigError(f"{out_dir} exists and is not a directory (refusing to replace it)")
     files = generate(cfg, progress)
     if out_dir is None:
         target = GENERATED_DIR / cfg.name
@@ -201,7 +219,9 @@ def generate_into(cfg, out_dir: Path | None = None, progress=None) -> Path:
         write_manifest(manifest)
     else:
         target = Path(out_dir)
-        write_atomic(target, files)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        ordered = dict(sorted(files.items(), key=lambda kv: kv[0] == "metadata.json"))
+        write_files(target, ordered, force=force)
     return target
 
 
