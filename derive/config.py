@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..runtime.errors import IDENTIFIER_PATTERN, ConfigError
+from ..runtime.parameters import parse_number
 from .components import COMPONENT_TYPES, ParameterSpec, all_assumptions
 from .units import canonical_units
 
@@ -249,19 +250,6 @@ class _Probe:
         self.components = components
 
 
-def parse_number(name: str, raw) -> float:
-    """A number from the command line; never eval'd."""
-    if isinstance(raw, (int, float)) and not isinstance(raw, bool):
-        return float(raw)
-    text = str(raw).strip()
-    if len(text) > 64:
-        raise ConfigError(f"parameter {name}: not a number: {text[:20]!r}...")
-    if not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)", text,
-                        re.IGNORECASE):
-        raise ConfigError(f"parameter {name}: not a number: {text!r}")
-    return float(text)
-
-
 def _expect_table(value, where: str) -> dict:
     if not isinstance(value, dict):
         raise ConfigError(f"{where} must be a table")
@@ -290,6 +278,15 @@ def _reference(rel, source: str) -> str:
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"reference {rel}: unreadable ({type(exc).__name__})") from None
     return text
+
+
+def _check_when(table: dict, assumptions: dict, where: str):
+    """``when`` must name one of the configuration's assumptions."""
+    when = table.get("when")
+    if when is not None and (not isinstance(when, str) or when not in assumptions):
+        raise ConfigError(f"{where}: 'when' must name an assumption of this configuration "
+                          f"({', '.join(assumptions)})")
+    return when
 
 
 def _connections(ctype) -> dict:
@@ -419,6 +416,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         if table.get("kind") not in kinds:
             raise ConfigError(f"input {iname}: component {comp.name} takes "
                               f"{', '.join(kinds) or 'no input'}, not {table.get('kind')!r}")
+        _check_when(table, assumptions, f"input {iname}")
         inputs[iname] = dict(table)
     if not inputs:
         raise ConfigError("configuration needs at least one input")
@@ -440,7 +438,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                               f"{', '.join(known)})")
         outputs[oname] = {"kind": kind, "component": offering[0]}
         if "when" in table:
-            outputs[oname]["when"] = table["when"]
+            outputs[oname]["when"] = _check_when(table, assumptions, f"output {oname}")
     if not outputs:
         raise ConfigError("configuration needs at least one output")
     if set(inputs) & set(outputs):

@@ -24,6 +24,8 @@ def parse_number(name: str, raw) -> float:
         value = float(raw)
     else:
         text = str(raw).strip()
+        if len(text) > 64:
+            raise ConfigError(f"parameter {name}: not a number: {text[:20]!r}...")
         if not NUMBER.fullmatch(text):
             raise ConfigError(f"parameter {name}: not a number: {text!r}")
         value = float(text)

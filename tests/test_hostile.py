@@ -69,7 +69,7 @@ def _toml(path, text):
 
 
 def _hub_beam_text(**replace):
-    text = (ROOT / "configs" / "hub_beam.toml").read_text()
+    text = (ROOT / "derive" / "configs" / "hub_beam.toml").read_text()
     for old, new in replace.items():
         assert old in text, old
         text = text.replace(old, new, 1)
@@ -228,13 +228,13 @@ def _create(folder: Path, files: dict):
 def test_bad_input_one_line_exit_2(argv, files, tmp_path, monkeypatch, capfd, cache):
     monkeypatch.chdir(tmp_path)
     _create(tmp_path, files)
-    before = snapshot(tmp_path, ROOT / "generated", ROOT / "configs")
+    before = snapshot(tmp_path, ROOT / "generated", ROOT / "derive" / "configs")
     rc, out, err, seconds = run_main(argv, capfd)
     assert rc == 2, (rc, err)
     assert len(err) == 1 and err[0].startswith("flexsym: error: "), err
     assert "Traceback" not in err[0] and "internal error" not in err[0]
     assert seconds < CASE_SECONDS
-    assert snapshot(tmp_path, ROOT / "generated", ROOT / "configs") == before
+    assert snapshot(tmp_path, ROOT / "generated", ROOT / "derive" / "configs") == before
     assert not (tmp_path / "pwned").exists()
 
 
@@ -328,14 +328,21 @@ def own_cache(tmp_path, monkeypatch):
     loader._FALLBACK.clear()
 
 
+def _artifacts(cfg):
+    """(folder, input hash) of a configuration's generated artifacts (the front layer)."""
+    from flexsym.templates.ondemand import artifacts
+    folder = artifacts(cfg)
+    return folder, loader.read_metadata(folder)["input_hash"]
+
+
 @pytest.fixture(scope="module")
 def pristine():
     """hub_beam's compiled library (ambient cache: built once per machine) and its inputs."""
     cfg = load_config("hub_beam")
-    folder, digest = loader.artifacts(cfg)
+    folder, digest = _artifacts(cfg)
     lib = loader.library(folder, cfg.name, digest)
     other = load_config("rotor_shaft_hub_beam")
-    ofolder, odigest = loader.artifacts(other)
+    ofolder, odigest = _artifacts(other)
     olib = loader.library(ofolder, other.name, odigest)
     return folder, digest, lib.read_bytes(), (olib.read_bytes(),
                                               olib.with_name(olib.name + ".json").read_bytes())
@@ -416,7 +423,7 @@ def test_truncated_library_real_rebuild(pristine, own_cache, tmp_path):
 def test_library_that_never_builds_is_one_line(own_cache, monkeypatch):
     from flexsym.runtime.errors import BuildError
     cfg = load_config("hub_beam")
-    folder, digest = loader.artifacts(cfg)
+    folder, digest = _artifacts(cfg)
     monkeypatch.setenv("CC", "false")      # a "compiler" that always fails
     with pytest.raises(BuildError, match="gcc failed"):
         loader.library(folder, cfg.name, digest)
@@ -457,8 +464,9 @@ def test_hand_edited_committed_module_refused(tmp_path, monkeypatch):
     gen = tmp_path / "generated"
     shutil.copytree(codegen.GENERATED_DIR, gen)
     monkeypatch.setattr(codegen, "GENERATED_DIR", gen)
+    monkeypatch.setattr(loader, "GENERATED_DIR", gen)
     cfg = load_config("hub_beam")
-    folder, digest = loader.artifacts(cfg)
+    folder, digest = _artifacts(cfg)
     assert folder == gen / "hub_beam"
     loader.module.__wrapped__(str(folder), digest)          # pristine: imports
     path = folder / "hub_beam_casadi_module.py"
@@ -578,7 +586,7 @@ def _internal_names():
 @pytest.mark.parametrize("name", ["xi", "lam", "p", "x", "t", "s", "ca", "np", "I"])
 def test_reserved_internal_names_rejected(name):
     import tomllib
-    data = tomllib.loads((ROOT / "configs" / "hub_beam.toml").read_text())
+    data = tomllib.loads((ROOT / "derive" / "configs" / "hub_beam.toml").read_text())
     data["components"]["beam"]["length"] = name
     data["parameter_sets"] = {k: {(name if p == "L" else p): v for p, v in t.items()}
                               for k, t in data["parameter_sets"].items()}
@@ -589,7 +597,8 @@ def test_reserved_internal_names_rejected(name):
 def _renamed(cfg_name, mapping):
     """A configuration's TOML data with parameters renamed by ``mapping``."""
     import tomllib
-    data = tomllib.loads((ROOT / "configs" / f"{cfg_name}.toml").read_text())
+    data = tomllib.loads((ROOT / "derive" / "configs" / f"{cfg_name}.toml").read_text())
+    data.pop("reference", None)          # published data stays with the original
     for comp in data["components"].values():
         for role, value in list(comp.items()):
             if role not in ("type", "when", "root", "tip", "section") and value in mapping:
@@ -619,8 +628,6 @@ def _check_renamed(cfg_name, tmp_path):
                                err_msg=f"renamed {mapping}")
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="engine namespace fix pending")
 def test_parameter_names_cannot_collide_hub_beam(cache, tmp_path):
     """Every parameter renamed to an internal name of the generated code (h, x_e, lam_re,
     lam_im, z0, zeta): the numbers are unchanged (they were wrong before, with exit 0).
@@ -629,7 +636,6 @@ def test_parameter_names_cannot_collide_hub_beam(cache, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="engine namespace fix pending")
 def test_parameter_names_cannot_collide_driveline(cache, tmp_path):
     """The same for all 14 parameters of the driveline."""
     _check_renamed("rotor_shaft_hub_beam", tmp_path)

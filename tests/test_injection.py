@@ -33,7 +33,7 @@ INJECTIONS = [
 
 
 def _data(name):
-    return tomllib.loads((ROOT / "configs" / f"{name}.toml").read_text())
+    return tomllib.loads((ROOT / "derive" / "configs" / f"{name}.toml").read_text())
 
 
 def _text_fields(data):
@@ -104,17 +104,19 @@ def test_units_never_reach_templates_uncanonical():
 
 
 # -- the filters, in the language each one lands in -----------------------------------------
-def _header(units, config="hub_beam"):
-    """header.h.j2 rendered with the given units (bypassing the configuration checks)."""
+def _header(config="hub_beam"):
+    """header.h.j2 rendered with a given configuration text (bypassing the configuration
+    checks); units never reach the header (they live in metadata.json, JSON-escaped)."""
     committed = codegen.GENERATED_DIR / "hub_beam"
     import json
     meta = json.loads((committed / "metadata.json").read_text())
-    params = [(p, u) for p, u in zip(meta["parameters"], units)]
     env = environment()
     return env.get_template("c/header.h.j2").render(
-        header="/* header */", config=config, prefix="hub_beam", dims=meta["dims"],
-        input_hash="0" * 64, params=params, functions=[], char={},
-        guard="FLEXSYM_HUB_BEAM_H")
+        header="/* header */", config=config, prefix="hub_beam", P="HUB_BEAM",
+        input_hash="0" * 64, params=[p["name"] for p in meta["parameters"]],
+        inputs=[i["name"] for i in meta["inputs"]], outputs=[o["name"] for o in meta["outputs"]],
+        coords=[c["name"] for c in meta["coordinates"]], exact=meta["exact"],
+        n_fields=len(meta["fields"]), functions=[], char={}, guard="FLEXSYM_HUB_BEAM_H")
 
 
 def _preprocessed(text, tmp_path):
@@ -131,9 +133,9 @@ def _preprocessed(text, tmp_path):
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 def test_header_comment_filter_keeps_declarations(tmp_path):
-    clean = _preprocessed(_header(["in"] * 6), tmp_path)
+    clean = _preprocessed(_header(), tmp_path)
     for text in INJECTIONS:
-        hostile = _preprocessed(_header([text] * 6, config=text), tmp_path)
+        hostile = _preprocessed(_header(config=text), tmp_path)
         assert hostile == clean, text
 
 

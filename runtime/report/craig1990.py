@@ -175,7 +175,7 @@ def section_appendix_c(c: Context):
     try:
         ref, note = _load_reference_c(c.exact.folder)
     except Exception as e:  # bad file: report and skip
-        note = f"could not read `{REFERENCE_C.name}`: {e!r} — column skipped."
+        note = f"could not read the reference data: {e!r} — column skipped."
     w2r = lamr = None
     if ref is not None:
         Mr, Kr = ref
