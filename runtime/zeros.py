@@ -73,20 +73,26 @@ def zeros(model, output, k, p, input_index=0):
 
 
 def verify_root_count(model, roots, p, elements=None):
-    """FEM eigenvalues are Ritz upper bounds converging as h⁴; with enough elements exactly one
-    FEM eigenvalue lies in [λₖ, λₖ(1 + 1e-3)] for every exact λₖ and none is left over below
-    the last one (FEM may dip 1e-5 below through eigh rounding on fine meshes)."""
+    """FEM eigenvalues are Ritz upper bounds converging as h⁴ (beams) or h² (linear shaft
+    elements); with enough elements exactly one FEM eigenvalue lies in [λₖ, λₖ(1 + 1e-3)] for
+    every exact λₖ and none is left over below the last one (FEM may dip 1e-5 below through
+    eigh rounding on fine meshes). Without ``elements`` the mesh is refined (×2, up to 192
+    elements) until the count is decided; the problems of the finest mesh are returned."""
     roots = np.asarray(roots, float)
-    n_el = elements or max(24, int(4 * roots[-1]))
-    lf = model.sibling("fem", n_el, "casadi").eigenvalues(len(roots) + 2, p)
+    meshes = [elements] if elements else [max(24, int(4 * roots[-1])) * 2 ** i for i in range(4)]
     problems = []
-    below = lf[lf < roots[-1] * (1 + 1e-3)]
-    if len(below) != len(roots):
-        problems.append(f"{len(roots)} exact roots but {len(below)} FEM roots below "
-                        f"{roots[-1]:.6g} ({n_el} elements)")
-    else:
-        rel = below / roots - 1
-        if np.any(rel < -1e-5) or np.any(rel > 1e-3):
-            problems.append(f"FEM and exact roots disagree (relative {rel.min():.2e}.."
-                            f"{rel.max():.2e})")
+    for n_el in [n for n in meshes if n <= max(192, meshes[0])]:
+        lf = model.sibling("fem", n_el, "casadi").eigenvalues(len(roots) + 2, p)
+        problems = []
+        below = lf[lf < roots[-1] * (1 + 1e-3)]
+        if len(below) != len(roots):
+            problems.append(f"{len(roots)} exact roots but {len(below)} FEM roots below "
+                            f"{roots[-1]:.6g} ({n_el} elements)")
+        else:
+            rel = below / roots - 1
+            if np.any(rel < -1e-5) or np.any(rel > 1e-3):
+                problems.append(f"FEM and exact roots disagree (relative {rel.min():.2e}.."
+                                f"{rel.max():.2e}, {n_el} elements)")
+        if not problems:
+            break
     return problems
