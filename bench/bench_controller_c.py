@@ -20,7 +20,7 @@ import numpy as np
 
 import flexsym
 from flexsym.runtime import control as C
-from flexsym.runtime import export_c as E
+from flexsym.runtime.control import export as E
 
 BENCH_C = r"""
 #define _POSIX_C_SOURCE 199309L

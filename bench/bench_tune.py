@@ -20,7 +20,7 @@ import scipy.optimize
 
 import flexsym
 from flexsym.runtime import control as C
-from flexsym.runtime import tune as T
+from flexsym.runtime.control import tuning as T
 
 
 def nelder_mead(prob, target, max_fev):

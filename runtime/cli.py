@@ -100,7 +100,7 @@ def _extensions():
     """CLI verbs that live in their own modules (controllers: tune, export-c, ...)."""
     import importlib
     import importlib.util
-    names = ["cli_control"]
+    names = ["control.cli"]
     return [importlib.import_module(f"{__package__}.{n}") for n in names
             if importlib.util.find_spec(f"{__package__}.{n}") is not None]
 

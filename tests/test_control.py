@@ -9,9 +9,9 @@ import pytest
 import scipy.signal
 
 import flexsym
-from flexsym.derive.config import ConfigError
+from flexsym.runtime.errors import ConfigError
 from flexsym.runtime import control as C
-from flexsym.runtime import tune as T
+from flexsym.runtime.control import tuning as T
 from flexsym.runtime.cli import main
 
 
@@ -336,7 +336,7 @@ def test_presets_on_a_second_configuration(name):
     m = flexsym.load("rotor_shaft_hub_beam", "fem")
     P = C.make_plant(m, m.params(set_name="lab"), zeta=0.01)
     assert P.inertia > 0 and P.y_ref[P.outputs.index(P.hub)] == 1.0
-    assert C.units(m.config) == ("N*m", "m")
+    assert (m.unit_of("torque"), m.unit_of("length")) == ("N*m", "m")
     real = C.design(name, P).realize()
     assert C.closed_loop(P, real).stable
     assert real.u_max == pytest.approx(10 * P.inertia)

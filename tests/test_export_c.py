@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import flexsym
-from flexsym.derive.config import ConfigError
+from flexsym.runtime.errors import ConfigError
 from flexsym.runtime import control as C
-from flexsym.runtime import export_c as E
+from flexsym.runtime.control import export as E
 from flexsym.runtime.cli import main
 
 STRICT = "-std=c99 -O2 -Wall -Wextra -Werror -pedantic"

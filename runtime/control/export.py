@@ -17,13 +17,24 @@ from pathlib import Path
 
 import numpy as np
 
-from ..derive.config import ConfigError, check_identifier
-from ..templates import render
-from . import control as C
+from ..errors import ConfigError
+from .controllers import check_identifier
+from .design import Design
+from .simulation import simulate_discrete, slew
 
 TOL = 1e-10
 TOL_SINGLE, TOL_SINGLE_CL = 1e-6, 1e-4   # replay is bit-exact; the loop sees float rounding
-ANGLES = {"hub_angle", "rotor_angle"}
+TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "templates" / "controller"
+
+
+def _renderer():
+    """Jinja environment on templates/controller (imported here: jinja2 is an export-only
+    dependency, and ``flexsym.templates`` would load sympy)."""
+    import jinja2
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
+                             undefined=jinja2.StrictUndefined, trim_blocks=True,
+                             lstrip_blocks=True, keep_trailing_newline=True)
+    return lambda template, /, **ctx: env.get_template(template).render(**ctx)
 
 
 def _num(v, single=False) -> str:
@@ -52,11 +63,11 @@ def default_prefix(config_name, ctrl_name):
 
 def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step", single=False):
     """The trajectory the harness replays: sampled closed loop, exact-order controller step."""
-    _t, r = C.slew(amplitude, min(0.5, steps * real.ts), steps * real.ts, real.ts, profile)
-    return C.simulate_discrete(plant, real, r[:steps], exact_order=True, single=single)
+    _t, r = slew(amplitude, min(0.5, steps * real.ts), steps * real.ts, real.ts, profile)
+    return simulate_discrete(plant, real, r[:steps], exact_order=True, single=single)
 
 
-def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplitude=0.5,
+def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitude=0.5,
            profile="step", real=None, precision="double", progress=None) -> dict:
     """Write the folder; returns {"dir", "files", "prefix", "trajectory"}.
 
@@ -67,9 +78,9 @@ def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplit
         raise ConfigError(f"--precision must be double or single, got {precision!r}")
     single = precision == "single"
     P = design.plant
-    cfg = P.model.config
+    model = P.model
     real = real or design.realize()
-    prefix = check_identifier(prefix or default_prefix(cfg.name, real.name), "C prefix")
+    prefix = check_identifier(prefix or default_prefix(model.name, real.name), "C prefix")
     if real.nx < 1:
         raise ConfigError("controller without states cannot be exported (C99 forbids empty arrays)")
     if steps < 2:
@@ -82,15 +93,15 @@ def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplit
         progress(f"reference trajectory: {steps} samples")
     traj = reference_trajectory(P, real, steps, amplitude, profile, single)
     num = (lambda v: _num(v, single))   # noqa: E731  (controller-side numbers)
-    torque_u, length_u = C.units(cfg)
-    outs = [{"name": o, "kind": cfg.outputs[o]["kind"],
-             "unit": "rad" if cfg.outputs[o]["kind"] in ANGLES else length_u}
+    torque_u, length_u = model.unit_of("torque"), model.unit_of("length")
+    outs = [{"name": o, "kind": model.output_kind(o), "unit": model.output_unit(o)}
             for o in real.inputs[1:]]
+    render = _renderer()
     saturated = math.isfinite(real.u_max)
     coords = ", ".join(["theta"] + [f"q{i}" for i in range(1, P.nx // 2)])
     ctx = dict(
-        prefix=prefix, guard=prefix.upper(), name=real.name, kind=real.kind, config=cfg.name,
-        model=f"{P.model.method}, n = {P.model.n}", description=design.ctrl.description,
+        prefix=prefix, guard=prefix.upper(), name=real.name, kind=real.kind, config=model.name,
+        model=f"{model.method}, n = {model.n}", description=design.ctrl.description,
         units_doc=f"torque {torque_u}, angles rad, positions {length_u}, time s",
         torque_unit=torque_u, outputs=outs, nx=real.nx, ny=len(outs), ts=_num(real.ts),
         saturated=saturated, u_max=num(real.u_max) if saturated else "",
@@ -106,26 +117,26 @@ def export(design: C.Design, out_dir, prefix=None, plant=True, steps=400, amplit
         steps=steps, amplitude=_num(amplitude), profile=profile,
         tol=f"{TOL_SINGLE if single else TOL:.0e}", tol_cl=f"{TOL_SINGLE_CL if single else TOL:.0e}",
     )
-    files = {f"{prefix}_controller.h": render("controller/controller.h.j2", **ctx),
-             f"{prefix}_controller.c": render("controller/controller.c.j2", **ctx)}
+    files = {f"{prefix}_controller.h": render("controller.h.j2", **ctx),
+             f"{prefix}_controller.c": render("controller.c.j2", **ctx)}
     sources = [f"{prefix}_controller.c"]
     if plant:
         Ad, Bd = P.discrete(real.ts)
         pctx = dict(ctx, nxp=P.nx, Ad=_rows(Ad), Bd=[_num(v) for v in Bd[:, 0]],
                     Cp=_rows(P.output_rows(real.inputs[1:])), zeta=_num(P.zeta),
-                    params=[(k, _num(v)) for k, v in zip(P.model.module.PARAMETERS, P.p)],
+                    params=[(k, _num(v)) for k, v in zip(model.parameter_names, P.p)],
                     coords=coords)
-        files[f"{prefix}_plant.h"] = render("controller/plant.h.j2", **pctx)
-        files[f"{prefix}_plant.c"] = render("controller/plant.c.j2", **pctx)
+        files[f"{prefix}_plant.h"] = render("plant.h.j2", **pctx)
+        files[f"{prefix}_plant.c"] = render("plant.c.j2", **pctx)
         sources.append(f"{prefix}_plant.c")
     W = _rows(traj.w, single)
     U = [[num(v) for v in traj.u[i:i + 4]] for i in range(0, len(traj.u), 4)]
     idx = [P.outputs.index(o) for o in real.inputs[1:]]
     ctx.update(sources=sources, W=W, U=U, Y=_rows(traj.y[:, idx]))
-    files["check.c"] = render("controller/check.c.j2", **ctx)
-    files["Makefile"] = render("controller/Makefile.j2", **ctx)
-    files["CMakeLists.txt"] = render("controller/CMakeLists.txt.j2", **ctx)
-    files["README.md"] = render("controller/README.md.j2", **ctx)
+    files["check.c"] = render("check.c.j2", **ctx)
+    files["Makefile"] = render("Makefile.j2", **ctx)
+    files["CMakeLists.txt"] = render("CMakeLists.txt.j2", **ctx)
+    files["README.md"] = render("README.md.j2", **ctx)
     for name, text in files.items():
         (out / name).write_text(text)
     return {"dir": str(out), "files": sorted(files), "prefix": prefix, "trajectory": traj}

@@ -19,8 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..derive.config import ConfigError, load_config
-from . import control as C
+from ..errors import ConfigError, SolverError
+from .closed_loop import closed_loop, closed_loop_continuous, flexible_damping, margins, summary
+from .design import design
+from .simulation import simulate, slew as reference
+from .controllers import PRESETS, Controller, load_controller
+from ._args import assumptions, number, overrides
+from .plant import make_plant
 
 
 def _progress(msg):
@@ -29,7 +34,7 @@ def _progress(msg):
 
 def _controller_options(sp, tuning=False):
     sp.add_argument("--controller", required=True, metavar="NAME|FILE",
-                    help=f"preset ({', '.join(C.PRESETS)}) or controller TOML")
+                    help=f"preset ({', '.join(PRESETS)}) or controller TOML")
     sp.add_argument("--sample-time", type=float, default=None, help="override [s]")
     sp.add_argument("--u-max", type=float, default=None, help="torque limit override")
     sp.add_argument("--zeta", type=float, default=0.01, help="plant modal damping")
@@ -82,23 +87,23 @@ def register(sub, common):
 
 
 def _setup(args):
-    from .cli import _assumptions, _overrides
-    from .model import Model
+    from ..model import Model
     if args.method == "exact":
         args.method = "assumed_modes"
-    if not (0 <= args.zeta < 1):
+    zeta = number(args.zeta, "--zeta", low=0.0)
+    if zeta >= 1:
         raise ConfigError("--zeta must be in [0, 1)")
-    cfg = load_config(args.config, _assumptions(args.assume))
-    values = cfg.resolve_parameters(args.set_name, _overrides(args.param))
-    model = Model(cfg, args.method, args.modes, args.backend, progress=_progress)
-    plant = C.make_plant(model, model.params(values), zeta=args.zeta)
-    ctrl = C.load_controller(args.controller, {"sample_time": args.sample_time,
-                                                "u_max": args.u_max})
-    return cfg, values, model, plant, C.design(ctrl, plant)
+    model = Model(args.config, args.method, args.modes, args.backend,
+                  assumptions=assumptions(args.assume), progress=_progress)
+    values = model.resolve_parameters(args.set_name, overrides(args.param))
+    plant = make_plant(model, model.params(values), zeta=zeta)
+    ctrl = load_controller(args.controller, {"sample_time": args.sample_time,
+                                             "u_max": args.u_max})
+    return model, values, plant, design(ctrl, plant)
 
 
 def _slew(args, design):
-    from .tune import Slew
+    from .tuning import Slew
     move, horizon = args.move_time, args.horizon
     if move is None:
         # a cycloidal rest-to-rest move of amplitude A in time T needs a rigid-body torque peak
@@ -117,7 +122,7 @@ def _slew(args, design):
 
 
 def _poles(P, real):
-    cl = C.closed_loop(P, real)
+    cl = closed_loop(P, real)
     return cl, [[float(z.real), float(z.imag)] for z in cl.poles]
 
 
@@ -133,7 +138,7 @@ def _plot(path, P, series, title):
     tr = series[0][1]
     axes[0].plot(tr.t, P.y_ref[P.outputs.index(P.tip or P.hub)] * tr.r, "k:", lw=0.8, label="reference")
     axes[1].plot(tr.t, tr.r, "k:", lw=0.8)
-    tu, lu = C.units(P.model.config)
+    tu, lu = P.model.unit_of("torque"), P.model.unit_of("length")
     for ax, lab in zip(axes, [f"{P.tip or P.hub} [{lu if P.tip else 'rad'}]", f"{P.hub} [rad]",
                               f"torque [{tu}]"]):
         ax.set_ylabel(lab)
@@ -146,22 +151,22 @@ def _plot(path, P, series, title):
 
 
 def cmd_closed_loop(args):
-    cfg, values, model, P, d = _setup(args)
+    model, values, P, d = _setup(args)
     slew = _slew(args, d)
     real = d.realize()
-    _t, r = C.slew(slew.amplitude, slew.move_time, slew.horizon, real.ts, slew.profile)
+    _t, r = reference(slew.amplitude, slew.move_time, slew.horizon, real.ts, slew.profile)
     _progress(f"closed loop: {len(r) - 1} samples of {real.ts:g} s (cvodes)")
-    tr = C.simulate(P, real, r, saturate=not args.linear, progress=_progress)
-    s = C.summary(P, real, tr)
+    tr = simulate(P, real, r, saturate=not args.linear, progress=_progress)
+    s = summary(P, real, tr)
     s.update({"controller": real.name, "kind": real.kind, "gains": real.gains,
               "sample_time": real.ts, "u_max": None if math.isinf(real.u_max) else real.u_max,
               "saturated_fraction": float(np.mean(tr.u != tr.v))})
     if d.ctrl.time_domain == "continuous":
-        _A, sp = C.closed_loop_continuous(P, d)
+        _A, sp = closed_loop_continuous(P, d)
         s["continuous_poles"] = [[float(v.real), float(v.imag)] for v in sp]
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
-        _plot(Path(args.out) / "slew.png", P, [(real.name, tr)], f"{cfg.name}: {real.name}")
+        _plot(Path(args.out) / "slew.png", P, [(real.name, tr)], f"{model.name}: {real.name}")
     if args.json:
         print(json.dumps(s))
     else:
@@ -185,7 +190,7 @@ def _print_summary(s):
           f"saturated {100 * s['saturated_fraction']:.1f} % of samples")
 
 
-def _robust_plants(args, cfg, values, model):
+def _robust_plants(args, values, model):
     plants = []
     for item in args.robust:
         name, _, spec = item.partition("=")
@@ -202,12 +207,12 @@ def _robust_plants(args, cfg, values, model):
                 val = values[name] * (1 + float(m.group(1)) / 100) if m else float(tok)
             except ValueError:
                 raise ConfigError(f"--robust: not a number: {tok!r}") from None
-            vals = cfg.resolve_parameters(args.set_name, {**values, name: val})
-            plants.append((f"{name}={val:g}", C.make_plant(model, model.params(vals), args.zeta)))
+            vals = model.resolve_parameters(args.set_name, {**values, name: val})
+            plants.append((f"{name}={val:g}", make_plant(model, model.params(vals), args.zeta)))
     return plants
 
 
-def write_toml(path, ctrl: C.Controller, gains: dict):
+def write_toml(path, ctrl: Controller, gains: dict):
     lines = ['# tuned by flexsym tune', f'name = "{ctrl.name}"', f'kind = "{ctrl.kind}"',
              f'time_domain = "{ctrl.time_domain}"', f"sample_time = {ctrl.sample_time!r}"]
     if math.isfinite(ctrl.u_max):
@@ -224,14 +229,14 @@ def write_toml(path, ctrl: C.Controller, gains: dict):
 
 
 def cmd_tune(args):
-    from . import tune as T
-    cfg, values, model, P, d = _setup(args)
+    from . import tuning as T
+    model, values, P, d = _setup(args)
     slew = _slew(args, d)
     if args.max_iter < 1:
         raise ConfigError("--max-iter must be >= 1")
     if args.damping_modes < 1:
         raise ConfigError("--damping-modes must be >= 1")
-    extra = _robust_plants(args, cfg, values, model)
+    extra = _robust_plants(args, values, model)
     plants = [P] + [p for _, p in extra]
     md = args.min_damping if args.min_damping is not None and args.min_damping >= 0 else None
     res = T.tune(d, plants, args.objective, slew, md, args.damping_modes, args.min_decay,
@@ -246,8 +251,8 @@ def cmd_tune(args):
            "initial_violation": res.violation_initial,
            "wall_time": res.wall_time, "objective": args.objective,
            "robust_plants": ["nominal"] + [n for n, _ in extra], "checks": res.checks,
-           "margins": C.margins(P, real), "margins_initial": C.margins(P, real0),
-           "flexible_damping": C.flexible_damping(P, cl, max(2, args.damping_modes))}
+           "margins": margins(P, real), "margins_initial": margins(P, real0),
+           "flexible_damping": flexible_damping(P, cl, max(2, args.damping_modes))}
     if args.save:
         write_toml(args.save, d.ctrl, res.gains)
         _progress(f"tuned controller written to {args.save}")
@@ -256,11 +261,11 @@ def cmd_tune(args):
         o.mkdir(parents=True, exist_ok=True)
         prob = res.problem
         _progress("before/after slews (cvodes, with saturation)")
-        tr0 = C.simulate(P, real0, prob.r)
-        tr1 = C.simulate(P, real, prob.r)
+        tr0 = simulate(P, real0, prob.r)
+        tr1 = simulate(P, real, prob.r)
         _plot(o / "slew.png", P, [("initial", tr0), ("tuned", tr1)],
-              f"{cfg.name}: {real.name} tuned on {args.objective}")
-        _plot_poles(o / "poles.png", C.closed_loop(P, real0), cl)
+              f"{model.name}: {real.name} tuned on {args.objective}")
+        _plot_poles(o / "poles.png", closed_loop(P, real0), cl)
         (o / "result.json").write_text(json.dumps(out, indent=1))
     if args.json:
         print(json.dumps(out))
@@ -301,8 +306,8 @@ def _plot_poles(path, cl0, cl1):
 
 
 def cmd_export_c(args):
-    from . import export_c as E
-    cfg, values, model, P, d = _setup(args)
+    from . import export as E
+    model, values, P, d = _setup(args)
     res = E.export(d, args.out, args.prefix, plant=not args.no_plant, steps=args.steps,
                    amplitude=args.amplitude, precision=args.precision, progress=_progress)
     info = {"dir": res["dir"], "prefix": res["prefix"], "files": res["files"]}

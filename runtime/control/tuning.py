@@ -32,8 +32,12 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..derive.config import ConfigError
-from . import control as C
+from ..errors import ConfigError, SolverError
+from .closed_loop import closed_loop, flexible_damping
+from .controllers import NONNEGATIVE
+from .design import Design
+from .realization import Realization
+from .simulation import simulate_discrete, slew as reference
 
 TERMS = ("ise_tip", "effort", "settling", "ise_hub")
 SQUARINGS = 20
@@ -75,7 +79,7 @@ class TuneResult:
     success: bool
     evaluations: dict
     wall_time: float
-    realization: C.Realization
+    realization: Realization
     closed_loop_poles: list          # nominal plant, z-plane
     checks: list = field(default_factory=list)   # per plant: stable, rho, damping, u_peak
     violation_initial: dict = field(default_factory=dict)   # max violation by constraint kind
@@ -84,14 +88,14 @@ class TuneResult:
 class TuneProblem:
     """The slew objective and constraints as CasADi functions of the scaled decision vector."""
 
-    def __init__(self, design: C.Design, plants, objective: dict, slew: Slew,
+    def __init__(self, design: Design, plants, objective: dict, slew: Slew,
                  min_damping: float | None = None, damping_modes: int = 1,
                  min_decay: float = 0.0, span: float = 100.0, progress=None):
         self.design, self.plants, self.obj, self.slew = design, list(plants), objective, slew
         ctrl = design.ctrl
         self.ts = ctrl.sample_time
         self.u_max = ctrl.u_max
-        self.t, self.r = C.slew(slew.amplitude, slew.move_time, slew.horizon, self.ts, slew.profile)
+        self.t, self.r = reference(slew.amplitude, slew.move_time, slew.horizon, self.ts, slew.profile)
         self.N = len(self.t) - 1
         self.names = [k for k in design.gain_names if k in design.tunable]
         if not self.names:
@@ -100,7 +104,7 @@ class TuneProblem:
         self.g_fixed = g0
         # positive gains in log space (scale-free, bounded to a factor `span` around the
         # start), signed or zero-start gains linear with the start (or 1) as scale
-        self.log = np.array([k in C.NONNEGATIVE and design.gains[k] > 0 for k in self.names])
+        self.log = np.array([k in NONNEGATIVE and design.gains[k] > 0 for k in self.names])
         self.scale = np.array([abs(design.gains[k]) or 1.0 for k in self.names])
         self.z0 = np.where(self.log, 0.0, [design.gains[k] for k in self.names] / self.scale)
         lspan = math.log(span)
@@ -362,7 +366,7 @@ def log_spectral_bound(A, squarings=SQUARINGS):
     return logn / 2 ** squarings
 
 
-def tune(design: C.Design, plants=None, objective="ise_tip", slew: Slew | None = None,
+def tune(design: Design, plants=None, objective="ise_tip", slew: Slew | None = None,
          min_damping=None, damping_modes=1, min_decay=0.0, span=100.0, max_iter=100,
          progress=None):
     """Tune the design's gains; returns a :class:`TuneResult` (nominal plant first)."""
@@ -380,12 +384,12 @@ def tune(design: C.Design, plants=None, objective="ise_tip", slew: Slew | None =
     real = design.realize(gains)
     checks = []
     for P in plants:
-        cl = C.closed_loop(P, real)
-        tr = C.simulate_discrete(P, real, prob.r, saturate=False)
+        cl = closed_loop(P, real)
+        tr = simulate_discrete(P, real, prob.r, saturate=False)
         checks.append({"stable": cl.stable, "spectral_radius": float(np.max(np.abs(cl.poles))),
-                       "flexible_damping": C.flexible_damping(P, cl, max(2, damping_modes)),
+                       "flexible_damping": flexible_damping(P, cl, max(2, damping_modes)),
                        "u_peak": float(np.max(np.abs(tr.u)))})
-    cl0 = C.closed_loop(plants[0], real)
+    cl0 = closed_loop(plants[0], real)
     ev = {k: int(st.get(k, 0)) for k in ("n_call_nlp_f", "n_call_nlp_grad_f", "n_call_nlp_g",
                                           "n_call_nlp_jac_g", "n_call_nlp_hess_l")}
     res = TuneResult(gains, prob.gains_of(prob.z0), J0, Jf, int(st.get("iter_count", 0)),

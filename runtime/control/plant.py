@@ -1,0 +1,86 @@
+"""The linear plant a controller is designed against: state space at fixed parameters, the
+rigid-body reference state, the hub and tip outputs, rigid inertia J and first flexible mode ω₁.
+
+Everything is read through the Model API (``output_kind``, ``state_space``, ``name``), so any
+configuration with one torque input, one rigid-body mode and a hub-angle output works.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..errors import ConfigError
+
+@dataclass
+class Plant:
+    """A linear plant model at fixed parameters (continuous) plus what controllers need."""
+    model: object
+    p: np.ndarray
+    zeta: float
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    outputs: list
+    x_ref: np.ndarray          # state of a unit rigid rotation (hub angle 1 rad, at rest)
+    y_ref: np.ndarray          # outputs of that state
+    hub: str                   # name of the hub-angle output
+    tip: str | None            # name of the tip-position output (None if absent)
+    inertia: float             # rigid-body inertia seen by the torque (1 / lim s² θ/u)
+    omega1: float              # first flexible frequency [rad/s]
+
+    @property
+    def nx(self):
+        return self.A.shape[0]
+
+    def output_rows(self, names):
+        return self.C[[self.outputs.index(n) for n in names]]
+
+    def discrete(self, ts):
+        """Zero-order-hold (Ad, Bd) by the matrix exponential of [[A, B], [0, 0]] ts."""
+        n, m = self.B.shape
+        E = sla.expm(np.block([[self.A, self.B], [np.zeros((m, n + m))]]) * ts)
+        return E[:n, :n], E[:n, n:]
+
+
+def make_plant(model, params=None, zeta=0.01) -> Plant:
+    p = model.params(params)
+    try:
+        A, B, C, _D = model.state_space(p, zeta=zeta)
+    except ValueError as exc:   # e.g. a method the configuration does not derive
+        raise ConfigError(f"{model.name} ({model.method}): {exc}") from None
+    if B.shape[1] != 1:
+        raise ConfigError("controllers need exactly one torque input")
+    kinds = {o: model.output_kind(o) for o in model.outputs}
+    hubs = [o for o in model.outputs if kinds[o] == "hub_angle"]
+    tips = [o for o in model.outputs if kinds[o] == "tip_position"]
+    if not hubs:
+        raise ConfigError(f"{model.name} has no hub_angle output: controllers need one")
+    hub = hubs[0]
+    ih = model.outputs.index(hub)
+    # x = (q, q'): the stiffness block S = A[n:, :n] (= -M⁻¹K) has the rigid rotation as its
+    # null vector and -ω² as its other eigenvalues
+    n = A.shape[0] // 2
+    S = A[n:, :n]
+    w2, V = np.linalg.eig(-S)
+    order = np.argsort(np.abs(w2))
+    w2, V = w2[order], V[:, order]
+    if len(w2) < 2 or abs(w2[0]) > 1e-8 * abs(w2[1]):
+        raise ConfigError(f"{model.name}: controllers need exactly one rigid-body mode "
+                          f"(smallest stiffness eigenvalues {abs(w2[0]):.3g}, "
+                          f"{abs(w2[1]) if len(w2) > 1 else 0:.3g})")
+    q = np.real(V[:, 0])
+    x_ref = np.r_[q, np.zeros(n)]
+    if abs(C[ih] @ x_ref) < 1e-12 * np.max(np.abs(C[ih])) * np.max(np.abs(q)):
+        raise ConfigError(f"{model.name}: the rigid mode does not move output {hub!r}")
+    x_ref = x_ref / (C[ih] @ x_ref)
+    x_ref[np.abs(x_ref) < 1e-14 * np.max(np.abs(x_ref))] = 0.0
+    y_ref = C @ x_ref
+    omega1 = float(np.sqrt(abs(w2[1].real)))
+    # rigid inertia from the low-frequency asymptote of θ/u
+    s0 = 1j * omega1 * 1e-4
+    g = (C[ih] @ np.linalg.solve(s0 * np.eye(len(A)) - A, B[:, 0])).item()
+    inertia = float(1.0 / (g * s0 ** 2).real)
+    return Plant(model, p, zeta, A, B, C, list(model.outputs), x_ref, y_ref, hub,
+                 tips[0] if tips else None, inertia, omega1)

@@ -1,0 +1,112 @@
+"""Reference profiles and closed-loop simulation: exact sampled (ZOH, numpy) and continuous
+plant (CasADi cvodes over each sample, torque held) with the discrete controller.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ConfigError
+from .realization import Realization
+
+def slew(amplitude, move_time, horizon, ts, profile="cycloidal"):
+    """Rest-to-rest hub-angle reference on the sample grid t_k = k ts, k = 0..N."""
+    if move_time <= 0 or horizon < move_time:
+        raise ConfigError("slew: need 0 < move_time <= horizon")
+    N = int(round(horizon / ts))
+    t = np.arange(N + 1) * ts
+    if profile == "step":
+        r = np.full(N + 1, float(amplitude))
+    elif profile == "cycloidal":
+        s = np.clip(t / move_time, 0.0, 1.0)
+        r = amplitude * (s - np.sin(2 * np.pi * s) / (2 * np.pi))
+    else:
+        raise ConfigError(f"unknown slew profile {profile!r} (cycloidal, step)")
+    return t, r
+
+
+@dataclass
+class Trajectory:
+    t: np.ndarray
+    r: np.ndarray
+    y: np.ndarray        # plant outputs at t_k (all outputs of the model)
+    u: np.ndarray        # applied torque on [t_k, t_k+1)
+    v: np.ndarray        # unsaturated command
+    w: np.ndarray        # controller inputs (r, y_used)
+    x: np.ndarray        # plant state at t_k
+    outputs: list
+
+    def output(self, name):
+        return self.y[:, self.outputs.index(name)]
+
+
+def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact_order=False,
+                      single=False):
+    """Exact sampled closed loop with the ZOH plant: x_{k+1} = Ad x_k + Bd u_k (numpy).
+    ``exact_order``: the controller in the generated C's operation order; ``single``: in its
+    float32 arithmetic (plant in double)."""
+    Ad, Bd = plant.discrete(real.ts)
+    idx = [plant.outputs.index(o) for o in real.inputs[1:]]
+    N = len(r) - 1
+    x = np.zeros(plant.nx) if x0 is None else np.asarray(x0, float)
+    xc = real.init()
+    Y, U, V, W, X = [], [], [], [], []
+    real_u = real if saturate else replace(real, u_max=math.inf)
+    step = real_u.step_single if single else real_u.step if exact_order else real_u.step_fast
+    for k in range(N + 1):
+        y = plant.C @ x
+        w = np.r_[r[k], y[idx]]
+        if single:
+            w = w.astype(np.float32).astype(float)
+        u, v, xc = step(xc, w)
+        Y.append(y), U.append(u), V.append(v), W.append(w), X.append(x)
+        x = Ad @ x + Bd[:, 0] * u
+    t = np.arange(N + 1) * real.ts
+    return Trajectory(t, np.asarray(r), np.array(Y), np.array(U), np.array(V), np.array(W),
+                      np.array(X), plant.outputs)
+
+
+def _plant_ode(plant):
+    """x' = f(x, u) for cvodes: the generated ODE of the model (when it has one) at p, plus the
+    modal damping of the plant; else the linear state space."""
+    m = plant.model
+    x, u = ca.SX.sym("x", plant.nx), ca.SX.sym("u")
+    try:
+        f = m.ode_function()
+    except (ValueError, AttributeError):
+        f = None
+    if f is not None and f.size1_in(0) == plant.nx:
+        A0 = m.state_space(plant.p, zeta=0.0)[0]
+        return f(x, u, ca.DM(plant.p)) + ca.mtimes(ca.DM(plant.A - A0), x), x, u
+    return ca.mtimes(ca.DM(plant.A), x) + ca.DM(plant.B) * u, x, u
+
+
+def simulate(plant, real: Realization, r, x0=None, saturate=True, rtol=1e-10, atol=1e-12,
+             progress=None):
+    """Continuous plant (cvodes over each sample, torque held) + discrete controller."""
+    ode, x, u = _plant_ode(plant)
+    F = ca.integrator("plant", "cvodes", {"x": x, "u": u, "ode": ode}, 0.0, real.ts,
+                      {"abstol": atol, "reltol": rtol})
+    idx = [plant.outputs.index(o) for o in real.inputs[1:]]
+    N = len(r) - 1
+    xk = np.zeros(plant.nx) if x0 is None else np.asarray(x0, float)
+    xc = real.init()
+    real_u = real if saturate else replace(real, u_max=math.inf)
+    Y, U, V, W, X = [], [], [], [], []
+    for k in range(N + 1):
+        y = plant.C @ xk
+        w = np.r_[r[k], y[idx]]
+        uk, vk, xc = real_u.step_fast(xc, w)
+        Y.append(y), U.append(uk), V.append(vk), W.append(w), X.append(xk)
+        if k < N:
+            xk = F(x0=xk, u=uk)["xf"].full().ravel()
+        if progress and k and k % 1000 == 0:
+            progress(f"simulated {k}/{N} samples")
+    t = np.arange(N + 1) * real.ts
+    return Trajectory(t, np.asarray(r), np.array(Y), np.array(U), np.array(V), np.array(W),
+                      np.array(X), plant.outputs)
+
+
