@@ -11,6 +11,7 @@ import scipy.signal
 import flexsym
 from flexsym.runtime.errors import ConfigError
 from flexsym.runtime import control as C
+from flexsym.runtime.control import constraints as K
 from flexsym.runtime.control import tuning as T
 from flexsym.runtime.cli import main
 
@@ -203,24 +204,75 @@ def test_gelfand_bound(plant):
     real = C.design("pd_tip", plant).realize()
     A = C.closed_loop(plant, real).A
     rho = np.max(np.abs(np.linalg.eigvals(A)))
-    bound = math.exp(float(T.log_spectral_bound(ca.DM(A))))
+    bound = math.exp(float(K.log_spectral_bound(ca.DM(A))))
     assert rho <= bound < rho + 1e-2 * (1 - rho)
 
 
+def _independent_return_difference(P, real, omega):
+    """|1 + L| from python-control's own state-space evaluation (not the tuner's code)."""
+    Ad, Bd = P.discrete(real.ts)
+    Cy = P.output_rows(real.inputs[1:])
+    Pz = control.ss(Ad, Bd, Cy, 0, real.ts)
+    Kz = control.ss(real.Ac, real.Bc[:, 1:], real.Cc[None, :], real.Dc[None, 1:], real.ts)
+    L = -control.series(Pz, Kz)
+    z = np.exp(1j * omega * real.ts)
+    return np.abs(1 + np.array([complex(np.squeeze(L(zi))) for zi in z]))
+
+
+def _dense_omega(P, ts, n=6000):
+    """log grid plus ±5 half-power widths around every plant mode below Nyquist."""
+    wn = np.pi / ts
+    w = [np.logspace(np.log10(P.omega1 / 1000), np.log10(wn * (1 - 1e-7)), n)]
+    ev = np.linalg.eigvals(P.A)
+    for e in ev[(ev.imag > 0) & (np.abs(ev) < wn)]:
+        w.append(abs(e) + np.linspace(-5, 5, 401) * max(-e.real, 1e-3))
+    return np.unique(np.concatenate(w))
+
+
+def _check_shippable(P, real, req):
+    """Independent checks of a tuned loop: dense |1 + L| (python-control), damping of every
+    closed-loop pole below the stated bandwidth, decay rate (numpy eigenvalues)."""
+    w = _dense_omega(P, real.ts, 3000)
+    rd = _independent_return_difference(P, real, w)
+    assert rd.min() >= req.min_margin, (rd.min(), w[np.argmin(rd)])
+    Ad, Bd = P.discrete(real.ts)
+    ev = np.linalg.eigvals(C.closed_loop(P, real).A)
+    s = np.log(ev[np.abs(ev) > 0].astype(complex)) / real.ts
+    band = s[np.abs(s) < req.band(P)]
+    assert np.all(-band.real / np.abs(band) >= req.min_damping - 1e-9)
+    assert np.max(np.abs(ev)) <= math.exp(-req.min_decay * real.ts)
+
+
+def test_return_difference_constraint_matches_python_control(plant):
+    """The CasADi constraint log|1 + L|² at the grid = python-control's loop, any gains."""
+    d = C.design("pd_tip_slew", plant, {"sample_time": 0.002})
+    prob = T.TuneProblem(d, [plant], {"ise_tip": 1.0}, T.Slew(0.5, 0.1, 0.1))
+    z = prob.z0 + np.array([0.3, -0.2, 0.1, 0.2])
+    gv = np.asarray(prob.G(z)).ravel()
+    i = sum(n for kind, n in prob.kinds[:[k for k, _ in prob.kinds].index("margin")])
+    w = prob.grids[0]
+    got = np.sqrt(np.exp(gv[i:i + len(w)]))
+    ref = _independent_return_difference(plant, d.realize(prob.gains_of(z)), w)
+    np.testing.assert_allclose(got, ref, rtol=1e-6)   # z → 1: the double integrator rounds
+
+
 def test_damping_callback_gradient(plant):
-    d = C.design("pd_slew", plant)
-    prob = T.TuneProblem(d, [plant], {"ise_tip": 1.0}, T.Slew(0.5, 0.1, 0.1),
-                         min_damping=0.05, damping_modes=2)
+    d = C.design("pd_slew", plant, {"sample_time": 0.002})
+    prob = T.TuneProblem(d, [plant], {"ise_tip": 1.0}, T.Slew(0.5, 0.1, 0.1))
+    n = T.DAMPING_ROWS
     z = prob.z0 + np.array([0.1, -0.2])
-    g = ca.Function("g", [prob.z], [prob.g_expr[-2:]])
-    Jg = ca.Function("Jg", [prob.z], [ca.jacobian(prob.g_expr[-2:], prob.z)])
-    h = 1e-4     # eigenvalue rounding / h dominates below
+    g = ca.Function("g", [prob.z], [prob.g_expr[-n:]])
+    Jg = ca.Function("Jg", [prob.z], [ca.jacobian(prob.g_expr[-n:], prob.z)])
+    h = 1e-5     # eigenvalue rounding / h dominates below
     fd = np.column_stack([(np.asarray(g(z + h * e)) - np.asarray(g(z - h * e))).ravel() / (2 * h)
                           for e in np.eye(2)])
-    np.testing.assert_allclose(np.asarray(Jg(z)), fd, rtol=1e-5, atol=1e-8)
-    got = np.asarray(g(z)).ravel()
+    np.testing.assert_allclose(np.asarray(Jg(z)), fd, rtol=1e-4, atol=1e-7)
+    # the smallest row is the least damped pole below the bandwidth
     cl = C.closed_loop(plant, d.realize(prob.gains_of(z)))
-    np.testing.assert_allclose(got, C.flexible_damping(plant, cl, 2), rtol=1e-10)
+    s = cl.s_poles[np.isfinite(cl.s_poles)]
+    band = s[np.abs(s) < prob.req.band(plant)]
+    assert float(np.asarray(g(z)).ravel()[0]) == pytest.approx(np.min(-band.real / np.abs(band)),
+                                                        rel=1e-10)
 
 
 def test_objective_gradient_exact(plant):
@@ -234,32 +286,43 @@ def test_objective_gradient_exact(plant):
     np.testing.assert_allclose(np.asarray(grad(z)).ravel(), fd, rtol=1e-5)
 
 
-def test_tuning_decreases_objective(plant):
+def test_tuning_meets_requirements(plant):
+    """The issue's case (pd_tip_slew on ise_tip): converges, margins/damping/decay hold on an
+    independent dense check, the objective is the recursion at the tuned gains."""
     d = C.design("pd_tip_slew", plant, {"sample_time": 0.002})
-    res = T.tune(d, [plant], "ise_tip", T.Slew(0.5, 0.3, 0.8), min_damping=0.05, max_iter=60)
-    assert res.success, res.status
-    assert max(res.violation_initial.values()) == 0.0          # a feasible start
-    assert res.objective_final < 0.85 * res.objective_initial
-    ch = res.checks[0]
-    assert ch["stable"] and ch["u_peak"] <= 20.0 * (1 + 1e-6)
-    assert ch["flexible_damping"][0] >= 0.05 - 1e-6
-    # the reported objective is the recursion evaluated at the tuned gains
+    req = C.Requirements()
+    res = T.tune(d, [plant], "ise_tip", T.Slew(0.5, 0.3, 0.6), req)
+    assert res.success and res.status in T.SUCCESS, res.status
+    assert res.start_met_requirements and max(res.violation_initial.values()) == 0.0
+    assert res.objective_final < 0.5 * res.objective_initial
+    _check_shippable(plant, res.realization, req)
+    assert res.checks[0]["u_peak"] <= 20.0 * (1 + 1e-6)
+    assert set(res.on_bounds) <= set(res.gains)
     tr = C.simulate_discrete(plant, res.realization, res.problem.r, saturate=False)
     e = tr.output("tip")[:-1] - plant.y_ref[1] * res.problem.r[:-1]
     assert abs(0.002 * np.sum(e ** 2) - res.objective_final) < 1e-9 * res.objective_final
 
 
+def test_tiny_margin_is_flagged(plant):
+    """A loop that is stable but has almost no margin (the issue's tuned pd_tip_slew: kp on
+    3000, |1 + L| ≈ 5e-4) fails the requirements; the CLI refuses to tune from nothing."""
+    ctrl = C.load_controller({"kind": "pd", "gains": {"kp": 30.0, "kd": 2.5},
+                              "options": {"tf": 0.02}})
+    real = C.Design(ctrl, plant).realize()
+    a = C.assess(plant, real, C.Requirements())
+    assert C.closed_loop(plant, real).stable
+    assert not a["ok"] and "margin" in a["violations"]
+    assert _independent_return_difference(plant, real, _dense_omega(plant, real.ts)).min() < 0.5
+
+
 def test_robust_tuning_two_plants(plant):
-    m = flexsym.load("hub_beam", "assumed_modes", 4)
+    m = flexsym.load("hub_beam", "assumed_modes", 2)
+    p2 = C.make_plant(m, zeta=0.01)
     heavy = C.make_plant(m, {"J": 0.416 * 1.5}, zeta=0.01)
-    d = C.design("pd_slew", plant, {"sample_time": 0.002})
-    res = T.tune(d, [plant, heavy], "ise_tip", T.Slew(0.5, 0.3, 0.8), max_iter=40)
-    assert res.success and all(c["stable"] for c in res.checks)
+    d = C.design("pd_slew", p2, {"sample_time": 0.002})
+    res = T.tune(d, [p2, heavy], "ise_tip", T.Slew(0.5, 0.3, 0.6))
+    assert res.success and all(c["ok"] for c in res.checks)
     assert all(c["u_peak"] <= 20.0 * (1 + 1e-6) for c in res.checks)
-    # preset gains (ωc = ω1/4) ask 0.5 kp ≈ 125 lbf·in on a step: the limit is violated
-    pre = T.TuneProblem(C.design("pd", plant, {"u_max": 20.0, "sample_time": 0.002}), [plant],
-                        {"ise_tip": 1.0}, T.Slew(0.5, 0.3, 0.3, "step"))
-    assert pre.violations(pre.z0)["torque"] == pytest.approx(0.5 * pre.design.gains["kp"] - 20)
     assert res.objective_final < res.objective_initial
 
 
@@ -303,23 +366,77 @@ def test_cli_errors(capsys, tmp_path):
         assert err.startswith("flexsym: error:") and "\n" not in err
 
 
-def test_cli_tune_json(capsys, tmp_path):
-    rc = main(["tune", "hub_beam", "--method", "assumed_modes", "--modes", "2",
-               "--controller", "pd_slew", "--sample-time", "0.002", "--horizon", "0.6",
-               "--save", str(tmp_path / "t.toml"), "--json"])
+def test_cli_tune_closed_loop_same_ise(capsys, tmp_path):
+    """README sequence: tune --save t.toml -> closed-loop --controller t.toml -> export-c:
+    one reference profile (recorded in t.toml), the same tip ISE in tune (ZOH recursion) and
+    closed-loop (cvodes, held torque, saturation on): equal to the integrator's accuracy."""
+    common = ["hub_beam", "--method", "assumed_modes", "--modes", "2"]
+    t = tmp_path / "t.toml"
+    rc = main(["tune", *common, "--controller", "pd_slew", "--sample-time", "0.002",
+               "--move-time", "0.3", "--horizon", "0.6", "--save", str(t), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert rc == 0
-    assert {"gains", "objective_initial", "objective_final", "iterations",
-            "closed_loop_poles"} <= set(out)
+    assert rc == 0 and out["status"] in T.SUCCESS
+    assert {"gains", "objective_initial", "objective_final", "iterations", "closed_loop_poles",
+            "margins", "on_bounds", "status", "bounds", "requirements"} <= set(out)
+    poles = out["closed_loop_poles"]
+    assert poles["domain"] == "z" and len(poles["values"]) == 6 + 2 == len(poles["s_plane"])
+    assert out["margins"]["min_return_difference"] >= 0.5 and out["margins"]["ok"]
     assert out["objective_final"] < out["objective_initial"]
-    assert len(out["closed_loop_poles"]) == 6 + 2
-    tuned = C.load_controller(str(tmp_path / "t.toml"))
+    tuned = C.load_controller(str(t))
     assert tuned.gains == pytest.approx(out["gains"], rel=1e-15)
+    assert tuned.reference == {"profile": "cycloidal", "amplitude": 0.5, "move_time": 0.3,
+                               "horizon": 0.6}
+    assert main(["closed-loop", *common, "--controller", str(t), "--json"]) == 0
+    cl = json.loads(capsys.readouterr().out)
+    assert cl["reference"] == tuned.reference
+    assert cl["ise_tip"] == pytest.approx(out["ise_tip"], rel=1e-8)
+    assert out["ise_tip"] == pytest.approx(out["objective_final"], rel=1e-9)
+    assert main(["export-c", *common, "--controller", str(t), "--out", str(tmp_path / "c"),
+                 "--json"]) == 0
+    capsys.readouterr()
+    check = (tmp_path / "c" / "check.c").read_text()
+    assert "#define STEPS 300" in check and "cycloidal" in check
+
+
+def test_cli_tune_failure_saves_nothing(capsys, tmp_path):
+    t = tmp_path / "t.toml"
+    rc = main(["tune", "hub_beam", "--method", "assumed_modes", "--modes", "2", "--controller",
+               "pd_slew", "--sample-time", "0.002", "--move-time", "0.3", "--horizon", "0.6",
+               "--max-iter", "1", "--save", str(t)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc != 0 and not t.exists()
+    assert err[-1].startswith("flexsym: error: tune: IPOPT did not converge")
+
+
+@pytest.mark.parametrize("opt, val", [("--min-damping", "nan"), ("--min-margin", "0"),
+                                      ("--min-margin", "inf"), ("--min-decay", "-1"),
+                                      ("--max-iter", "0"), ("--u-max", "-3"),
+                                      ("--sample-time", "nan"), ("--amplitude", "inf"),
+                                      ("--move-time", "0"), ("--zeta", "nan")])
+def test_cli_numeric_options_checked(capsys, opt, val):
+    assert main(["tune", "hub_beam", "--controller", "pd", opt, val]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("flexsym: error:") and "\n" not in err and opt in err
+
+
+def test_package_imports_neither_sympy_nor_jinja():
+    import subprocess
+    import sys
+    mods = ["flexsym.runtime.control"] + [f"flexsym.runtime.control.{m}" for m in (
+        "controllers", "plant", "lqg", "design", "realization", "closed_loop", "simulation",
+        "requirements", "constraints", "tuning", "export", "output", "cli", "_args")]
+    code = ("import importlib, sys\n"
+            f"for m in {mods!r}: importlib.import_module(m)\n"
+            "assert 'sympy' not in sys.modules and 'jinja2' not in sys.modules, "
+            "[m for m in ('sympy', 'jinja2') if m in sys.modules]\n"
+            "assert not any(m.startswith('flexsym.derive') for m in sys.modules)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
 
 
 def test_cli_closed_loop_json(capsys):
     assert main(["closed-loop", "hub_beam", "--controller", "pid", "--u-max", "5",
-                 "--horizon", "0.3", "--json"]) == 0
+                 "--profile", "step", "--move-time", "0.1", "--horizon", "0.3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["stable"] and out["u_peak"] <= 5.0 and out["saturated_fraction"] > 0
 

@@ -9,9 +9,12 @@ Modules (one job each):
 - :mod:`.realization` — the discrete controller step shared by simulation, tuning and C
 - :mod:`.closed_loop` — sampled closed loop, poles, damping, loop frequency response, margins
 - :mod:`.simulation` — reference profiles, ZOH and cvodes closed-loop simulation
+- :mod:`.requirements` — what a shippable loop meets (margins, damping, decay), gain bounds
+- :mod:`.constraints` — those requirements as CasADi constraints of the gains
 - :mod:`.tuning` — IPOPT tuning on the exact sampled closed loop
 - :mod:`.export` — C99 controller/plant/harness export (Jinja, imported on use)
-- :mod:`.cli` — the ``closed-loop``, ``tune`` and ``export-c`` verbs
+- :mod:`.output` — summaries, plots and the tuned TOML
+- :mod:`.cli` — the ``closed-loop``, ``tune`` and ``export-c`` verbs (``_args``: their values)
 
 Only the Model API is used (``output_kind``, ``state_space``, ``unit_of``, ...): no
 configuration object and no derivation code is touched.
@@ -24,8 +27,10 @@ from .realization import Realization
 from .lqg import (_process_noise, _weights_lqg, defaults, design_lqg, kleinman,
                   kleinman_numeric)
 from .closed_loop import (ClosedLoop, closed_loop, closed_loop_continuous, damping,
-                          flexible_damping, loop_response, margins, summary)
+                          flexible_damping, ise, loop_response, margins, poles_json)
 from .design import Design, design, tustin
 from .simulation import Trajectory, simulate, simulate_discrete, slew
+from .requirements import Requirements, assess, back_off, gain_bounds
+from .output import summary
 
 __all__ = [n for n in dir() if not n.startswith("__")]

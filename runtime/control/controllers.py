@@ -32,7 +32,9 @@ OPTIONS = {  # fixed (non-tuned) numbers per kind
 NONNEGATIVE = {"kp", "kd", "ki", "tf", "tt", "q_theta", "q_tip", "q_rate", "q_tip_rate",
                "q_state", "r", "w_process", "v_theta", "v_tip"}
 TOP_KEYS = {"name", "kind", "description", "time_domain", "sample_time", "u_max", "anti_windup",
-            "outputs", "gains", "options", "tune"}
+            "outputs", "gains", "options", "tune", "reference"}
+PROFILES = ("cycloidal", "step")
+REFERENCE_KEYS = ("profile", "amplitude", "move_time", "horizon")
 PRESETS = {
     "pd": "PD on the hub angle (derivative on the measurement, filtered)",
     "pid": "PID on the hub angle, clamping anti-windup",
@@ -71,6 +73,7 @@ class Controller:
     tune: list = field(default_factory=list)      # gains the tuner varies (empty: all)
     description: str = ""
     preset: bool = False                          # built-in: plant-derived gains and limit
+    reference: dict | None = None                 # the slew it was tuned for (profile, ...)
 
 
 
@@ -135,7 +138,30 @@ def controller_from_dict(data: dict, source="controller") -> Controller:
     desc = data.get("description", PRESETS.get(name, ""))
     if not isinstance(desc, str):
         raise ConfigError(f"{source}: description must be a string")
-    return Controller(name, kind, ts, umax, aw, td, outputs, gains, options, list(tune), desc)
+    ref = _reference(data.get("reference"), source)
+    return Controller(name, kind, ts, umax, aw, td, outputs, gains, options, list(tune), desc,
+                      reference=ref)
+
+
+def _reference(raw, source):
+    """The ``[reference]`` table: profile, amplitude [rad], move_time [s], horizon [s]."""
+    if raw is None:
+        return None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{source}: [reference] must be a table")
+    unknown = sorted(set(raw) - set(REFERENCE_KEYS))
+    if unknown or set(raw) != set(REFERENCE_KEYS):
+        raise ConfigError(f"{source}: [reference] needs exactly {', '.join(REFERENCE_KEYS)}"
+                          + (f" (unknown: {unknown[0]!r})" if unknown else ""))
+    if raw["profile"] not in PROFILES:
+        raise ConfigError(f"{source}: reference.profile must be cycloidal or step, "
+                          f"got {raw['profile']!r}")
+    out = {"profile": raw["profile"]}
+    for k in REFERENCE_KEYS[1:]:
+        out[k] = _number(raw[k], f"{source}: reference.{k}", positive=True)
+    if out["horizon"] < out["move_time"]:
+        raise ConfigError(f"{source}: reference.horizon must be >= move_time")
+    return out
 
 
 

@@ -28,9 +28,10 @@ import numpy as np
 from ..errors import ConfigError
 from .closed_loop import closed_loop
 from .controllers import GAINS, Controller, load_controller
-from .lqg import _weight_parts, defaults, design_lqg, kleinman
+from .lqg import KLEINMAN_MAX_STATES, LqrGain, _weight_parts, defaults, design_lqg, kleinman
 from .plant import Plant
 from .realization import Realization
+from .requirements import Requirements, back_off
 
 def _used_outputs(ctrl: Controller, plant: Plant):
     if ctrl.outputs:
@@ -82,25 +83,27 @@ class Design:
         self.tunable = list(ctrl.tune) or [k for k in self.gain_names
                                           if not (ctrl.kind == "lqg" and k == "r")]
         self._function = None
+        self._lqr_cb = None
         self.int_mask = self._int_mask()
-        if ctrl.preset and ctrl.kind != "lqg" and not ctrl.gains:
+        if ctrl.preset and not ctrl.gains:
             self._stable_bandwidth()
         if ctrl.preset and math.isinf(ctrl.u_max):
             self.ctrl = replace(ctrl, u_max=10.0 * plant.inertia)
 
     def _stable_bandwidth(self):
-        """Preset PD/PID gains: back the bandwidth off (ωc → ωc/2, ...) until the sampled loop
-        is stable (a sensor non-collocated with the torque, e.g. through a shaft, needs it)."""
-        base = dict(self.gains)
-        power = {"kp": 2, "kd": 1, "ki": 3, "kt": 2, "ktd": 1}
-        for k in range(8):
-            f = 0.5 ** k
-            g = {n: v * f ** power[n] for n, v in base.items()}
-            if closed_loop(self.plant, self.realize(g)).stable:
-                self.gains = g
-                return
-        raise ConfigError(f"preset {self.ctrl.name}: no stable bandwidth down to ω1/{4 * 2 ** 7} "
-                          f"on {self.plant.model.name}; give gains in a controller file")
+        """Preset gains: back the bandwidth off until the loop meets the default
+        :class:`.requirements.Requirements` (a sensor non-collocated with the torque, e.g.
+        through a shaft, needs it); a stable loop is the least a preset gives."""
+        g, _checks, _met = back_off(self, [self.plant], Requirements())
+        self.set_gains(g)
+
+    def set_gains(self, gains):
+        """Make ``gains`` the design's own (LQG: the nominal K and the Kleinman start follow)."""
+        self.gains = {**self.gains, **gains}
+        if self.ctrl.kind == "lqg" and not self.direct_k:
+            self.K0 = design_lqg(self.ctrl, self.plant, self.outputs,
+                                 {**self.options, **self.gains})[0]
+            self._function = None
 
     # continuous or discrete matrices (casadi), discretized (Tustin) when continuous
     def _matrices(self, g, analog=False, K=None):
@@ -171,7 +174,12 @@ class Design:
             else:
                 Q = sum(g[k] * ca.DM(self.Qparts[k]) for k in ("q_theta", "q_tip", "q_rate")) \
                     + ca.DM(self.Qparts["fixed"])
-                K = kleinman(Am, Bm, Q, g["r"], ca.DM(self.K0), int(o["kleinman"]), disc)
+                if self.plant.nx > KLEINMAN_MAX_STATES:
+                    if self._lqr_cb is None:
+                        self._lqr_cb = LqrGain("lqr", self.Am, self.Bm, self.Qparts, disc)
+                    K = self._lqr_cb(ca.vertcat(g["q_theta"], g["q_tip"], g["q_rate"], g["r"]))
+                else:
+                    K = kleinman(Am, Bm, Q, g["r"], ca.DM(self.K0), int(o["kleinman"]), disc)
             kr = ca.mtimes(K, ca.DM(self.plant.x_ref))
             Ac = Am - ca.mtimes(L, Cy) - ca.mtimes(Bm, K)
             Bc = ca.horzcat(ca.mtimes(Bm, kr), L)

@@ -61,14 +61,18 @@ def default_prefix(config_name, ctrl_name):
     return p
 
 
-def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step", single=False):
-    """The trajectory the harness replays: sampled closed loop, exact-order controller step."""
-    _t, r = slew(amplitude, min(0.5, steps * real.ts), steps * real.ts, real.ts, profile)
+def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step", single=False,
+                         move_time=None):
+    """The trajectory the harness replays: sampled closed loop, exact-order controller step,
+    ``steps`` samples of the reference (the controller's tuned profile when it records one)."""
+    move = move_time if move_time is not None else min(0.5, steps * real.ts)
+    _t, r = slew(amplitude, move, max(move, steps * real.ts), real.ts, profile)
     return simulate_discrete(plant, real, r[:steps], exact_order=True, single=single)
 
 
 def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitude=0.5,
-           profile="step", real=None, precision="double", progress=None) -> dict:
+           profile="step", real=None, precision="double", progress=None,
+           move_time=None) -> dict:
     """Write the folder; returns {"dir", "files", "prefix", "trajectory"}.
 
     ``precision = "single"`` generates float arithmetic for the controller (FPUs such as the
@@ -91,7 +95,7 @@ def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitud
     out.mkdir(parents=True, exist_ok=True)
     if progress:
         progress(f"reference trajectory: {steps} samples")
-    traj = reference_trajectory(P, real, steps, amplitude, profile, single)
+    traj = reference_trajectory(P, real, steps, amplitude, profile, single, move_time)
     num = (lambda v: _num(v, single))   # noqa: E731  (controller-side numbers)
     torque_u, length_u = model.unit_of("torque"), model.unit_of("length")
     outs = [{"name": o, "kind": model.output_kind(o), "unit": model.output_unit(o)}

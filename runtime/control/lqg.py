@@ -147,3 +147,34 @@ def design_lqg(ctrl, plant, outs, opts):
     return K, L, A, B, Cy
 
 
+
+
+KLEINMAN_MAX_STATES = 16   # above: the Kronecker-form Lyapunov solve (n² unknowns) is too big
+
+
+class LqrGain(ca.Callback):
+    """K(q_theta, q_tip, q_rate, r) of the LQR (``control.dlqr``/``lqr``) as a CasADi
+    function, for plants too large for the differentiable Kleinman graph; its derivatives are
+    CasADi's central finite differences (4 weights: 8 Riccati solves per Jacobian)."""
+
+    def __init__(self, name, A, B, parts, discrete):
+        ca.Callback.__init__(self)
+        self.A, self.B, self.parts, self.discrete = A, B, parts, discrete
+        self.construct(name, {"enable_fd": True, "fd_method": "central"})
+
+    def get_n_in(self): return 1
+    def get_n_out(self): return 1
+    def get_sparsity_in(self, i): return ca.Sparsity.dense(4)
+    def get_sparsity_out(self, i): return ca.Sparsity.dense(1, self.A.shape[0])
+
+    def eval(self, arg):
+        import control
+        q = np.asarray(arg[0], float).ravel()
+        Q = sum(q[i] * self.parts[k] for i, k in enumerate(("q_theta", "q_tip", "q_rate"))) \
+            + self.parts["fixed"]
+        lqr = control.dlqr if self.discrete else control.lqr
+        try:
+            K = np.asarray(lqr(self.A, self.B, Q, np.array([[q[3]]]))[0], float)
+        except (ValueError, np.linalg.LinAlgError):
+            K = np.full((1, self.A.shape[0]), np.nan)   # IPOPT backs off a NaN trial point
+        return [ca.DM(K)]

@@ -6,21 +6,21 @@ discrete, so the sampled closed loop of a slew is the recursion
     x_{k+1} = Ad x_k + Bd v_k,   xc_{k+1} = Ac(g) xc_k + Bc(g) w_k,   v_k = Cc(g) xc_k + Dc(g) w_k
 
 with w_k = (r_k, Cy x_k). It is built once as a CasADi ``mapaccum`` over the samples with the
-gains g symbolic, so objective, constraints and their derivatives (reverse-mode AD) are exact.
-IPOPT (``casadi.nlpsol``) solves
+gains g symbolic, so objective, constraints and their derivatives are exact. IPOPT solves
 
-    min  Σ_plants  ise_tip · Σ e_k² T + effort · Σ v_k² T + settling · Σ_{t_k > t_move} (t_k - t_move) e_k² T
-    s.t. |v_k| ≤ u_max for every sample and plant        (actuator limit: the tuned loop never saturates)
-         ρ̂(A_cl) ≤ exp(-σ_min T) for every plant          (stability / decay rate, certified: see below)
-         ζ(first flexible poles) ≥ ζ_min                  (optional; exact eigenvalue sensitivities)
+    min  J(g)/J(g₀),  J = Σ_plants ise_tip · Σ_{k<N} e_k² T + effort · Σ v_k² T + settling · ...
+    s.t. |v_k| / u_max ≤ 1                       every sample and plant (the loop never saturates)
+         log|1 + L(e^{jω_iT})|² ≥ 2 log m_min     every grid frequency ω_i (loop at the plant input)
+         ζ_eff(poles) ≥ ζ_min                     the smallest damping ratios below the bandwidth
+         log ρ̂(A_cl) / T ≤ -σ_min                 decay rate, certified by Gelfand's bound
+         g within :func:`.requirements.gain_bounds`
 
+in scaled variables: positive gains as z = ln(g/g₀), signed ones as g/s. The requirements
+(m_min = 0.5, ζ_min = 0.05 below 2 ω₁, σ_min = 0.1 1/s) are those of
+:mod:`.requirements`; the start is backed off until it meets them (:func:`.requirements.back_off`),
+and after IPOPT the result is checked on a denser grid: a frequency where |1 + L| dips below
+m_min between grid points is added to the grid and IPOPT restarts from the result.
 e_k = tip_k - c r_k (tip error against the reference; c = tip of a unit rigid rotation).
-
-Stability uses Gelfand's formula: ρ(A) ≤ ‖A^M‖_F^(1/M) for every M, with equality as M → ∞.
-ρ̂ = ‖A^M‖_F^(1/M) for M = 2^20 is computed by 20 normalized squarings (smooth in g, no
-overflow), so ρ̂ ≤ ρ_max certifies ρ ≤ ρ_max. Damping constraints use a CasADi Callback whose
-Jacobian is the analytic eigenvalue derivative dλ = wᴴ dA v / wᴴ v (then IPOPT uses a
-limited-memory Hessian).
 """
 from __future__ import annotations
 
@@ -32,15 +32,19 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..errors import ConfigError, SolverError
-from .closed_loop import closed_loop, flexible_damping
-from .controllers import NONNEGATIVE
+from ..errors import ConfigError
+from .closed_loop import closed_loop, plant_response, frequency_grid
+from .constraints import Damping, log_spectral_bound, return_difference
 from .design import Design
-from .realization import Realization
+from .requirements import Requirements, assess, back_off, gain_bounds
 from .simulation import simulate_discrete, slew as reference
 
 TERMS = ("ise_tip", "effort", "settling", "ise_hub")
-SQUARINGS = 20
+SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+DAMPING_ROWS = 8
+# the constraints ask a little more than the requirements, so that a result on a constraint
+# still meets them on the denser check grid (and to the IPOPT tolerance)
+MARGIN_SLACK, DAMPING_SLACK = 0.01, 1e-3
 
 
 def parse_objective(text: str) -> dict:
@@ -53,7 +57,10 @@ def parse_objective(text: str) -> dict:
         if not m or m.group(2) not in TERMS:
             raise ConfigError(f"bad objective term {part!r} (terms: {', '.join(TERMS)}, "
                               f"e.g. ise_tip+1e-3*effort)")
-        w = float(m.group(1)) if m.group(1) else 1.0
+        try:
+            w = float(m.group(1)) if m.group(1) else 1.0
+        except ValueError:
+            raise ConfigError(f"bad objective weight in {part!r}") from None
         if not math.isfinite(w) or w < 0:
             raise ConfigError(f"objective weight must be >= 0: {part!r}")
         out[m.group(2)] = out.get(m.group(2), 0.0) + w
@@ -62,10 +69,15 @@ def parse_objective(text: str) -> dict:
 
 @dataclass
 class Slew:
-    amplitude: float = 0.5
-    move_time: float = 0.5
-    horizon: float = 1.5
-    profile: str = "cycloidal"
+    """The reference a controller is tuned (and simulated, and exported) for."""
+    amplitude: float = 0.5      # [rad]
+    move_time: float = 0.5      # [s]
+    horizon: float = 1.5        # [s]
+    profile: str = "cycloidal"  # cycloidal | step
+
+    def as_dict(self):
+        return {"profile": self.profile, "amplitude": self.amplitude,
+                "move_time": self.move_time, "horizon": self.horizon}
 
 
 @dataclass
@@ -79,39 +91,47 @@ class TuneResult:
     success: bool
     evaluations: dict
     wall_time: float
-    realization: Realization
+    realization: object
     closed_loop_poles: list          # nominal plant, z-plane
-    checks: list = field(default_factory=list)   # per plant: stable, rho, damping, u_peak
-    violation_initial: dict = field(default_factory=dict)   # max violation by constraint kind
+    checks: list = field(default_factory=list)   # per plant: assess() + u_peak
+    violation_initial: dict = field(default_factory=dict)
+    bounds: dict = field(default_factory=dict)
+    on_bounds: list = field(default_factory=list)
+    start_met_requirements: bool = True
+    problem: object = None
 
 
 class TuneProblem:
     """The slew objective and constraints as CasADi functions of the scaled decision vector."""
 
     def __init__(self, design: Design, plants, objective: dict, slew: Slew,
-                 min_damping: float | None = None, damping_modes: int = 1,
-                 min_decay: float = 0.0, span: float = 100.0, progress=None):
+                 req: Requirements | None = None, extra_omega=(), progress=None):
         self.design, self.plants, self.obj, self.slew = design, list(plants), objective, slew
+        self.req = req or Requirements()
         ctrl = design.ctrl
         self.ts = ctrl.sample_time
         self.u_max = ctrl.u_max
-        self.t, self.r = reference(slew.amplitude, slew.move_time, slew.horizon, self.ts, slew.profile)
+        self.t, self.r = reference(slew.amplitude, slew.move_time, slew.horizon, self.ts,
+                                   slew.profile)
         self.N = len(self.t) - 1
         self.names = [k for k in design.gain_names if k in design.tunable]
         if not self.names:
             raise ConfigError("nothing to tune")
-        g0 = np.array([design.gains[k] for k in design.gain_names], float)
-        self.g_fixed = g0
-        # positive gains in log space (scale-free, bounded to a factor `span` around the
-        # start), signed or zero-start gains linear with the start (or 1) as scale
-        self.log = np.array([k in NONNEGATIVE and design.gains[k] > 0 for k in self.names])
-        self.scale = np.array([abs(design.gains[k]) or 1.0 for k in self.names])
-        self.z0 = np.where(self.log, 0.0, [design.gains[k] for k in self.names] / self.scale)
-        lspan = math.log(span)
-        self.lbz = np.where(self.log, -lspan, -span)
-        self.ubz = np.where(self.log, lspan, span)
-        self.rho_max = math.exp(-min_decay * self.ts) * (1 - 1e-9)
-        self.min_damping, self.damping_modes = min_damping, damping_modes
+        self.bounds = gain_bounds(design)
+        g0 = {k: min(max(float(design.gains[k]), self.bounds[k][0]), self.bounds[k][1])
+              for k in design.gain_names}
+        self.g_fixed = np.array([g0[k] for k in design.gain_names], float)
+        lo = np.array([self.bounds[k][0] for k in self.names])
+        hi = np.array([self.bounds[k][1] for k in self.names])
+        start = np.array([g0[k] for k in self.names])
+        self.log = (lo > 0) & (start > 0)
+        self.scale = np.where(self.log, start, np.maximum(np.abs(start), (hi - lo) / 200))
+        self.z0 = np.where(self.log, 0.0, start / self.scale)
+        with np.errstate(divide="ignore"):
+            self.lbz = np.where(self.log, np.log(np.maximum(lo, 1e-300) / self.scale),
+                                lo / self.scale)
+            self.ubz = np.where(self.log, np.log(hi / self.scale), hi / self.scale)
+        self.extra_omega = np.asarray(extra_omega, float)
         self._progress = progress
         self._build()
 
@@ -123,7 +143,6 @@ class TuneProblem:
         return dict(zip(self.design.gain_names, g.tolist()))
 
     def _gvec(self, z):
-        """Full gain vector (MX) from the decision vector z."""
         parts = []
         for k, val in zip(self.design.gain_names, self.g_fixed):
             if k in self.names:
@@ -133,88 +152,76 @@ class TuneProblem:
                 parts.append(ca.MX(val))
         return ca.vertcat(*parts)
 
-    def _build(self):
-        nz = len(self.names)
-        z = ca.MX.sym("z", nz)
-        Ac, Bc, Cc, Dc, _ = self.design.function(self._gvec(z))
+    def _slew_cost(self, P, mats):
+        """(Σ stage cost, v row) of the sampled slew on plant P (CasADi mapaccum)."""
+        Ac, Bc, Cc, Dc = mats
         outs = self.design.outputs
-        J = 0
-        cons, self.closed_loops = [], []
+        Ad, Bd = P.discrete(self.ts)
+        Cy = ca.DM(P.output_rows(outs))
+        tip = P.tip or P.hub
+        it, ih = P.outputs.index(tip), P.outputs.index(P.hub)
+        ct, ch = ca.DM(P.C[it:it + 1]), ca.DM(P.C[ih:ih + 1])
+        yt, yh = float(P.y_ref[it]), float(P.y_ref[ih])
+        nx, nc = P.nx, Ac.shape[0]
+        X = ca.MX.sym("X", nx + nc)
+        rt = ca.MX.sym("rt", 2)
+        G = [ca.MX.sym(n, *m.shape) for n, m in zip(("Ac", "Bc", "Cc", "Dc"), mats)]
+        x, xc = X[:nx], X[nx:]
+        w = ca.vertcat(rt[0], ca.mtimes(Cy, x))
+        v = ca.mtimes(G[2], xc) + ca.mtimes(G[3], w)
+        e_tip = ca.mtimes(ct, x) - yt * rt[0]
+        e_hub = ca.mtimes(ch, x) - yh * rt[0]
+        late = ca.fmax(rt[1] - self.slew.move_time, 0)
+        stage = self.ts * (self.obj.get("ise_tip", 0) * e_tip ** 2
+                           + self.obj.get("ise_hub", 0) * e_hub ** 2
+                           + self.obj.get("effort", 0) * v ** 2
+                           + self.obj.get("settling", 0) * late * e_tip ** 2)
+        Xn = ca.vertcat(ca.mtimes(ca.DM(Ad), x) + ca.DM(Bd) * v,
+                        ca.mtimes(G[0], xc) + ca.mtimes(G[1], w))
+        F = ca.Function("step", [X, rt] + G, [Xn, stage, v])
         tr = np.vstack([self.r[:-1], self.t[:-1]])
-        for P in self.plants:
-            Ad, Bd = P.discrete(self.ts)
-            Cy = ca.DM(P.output_rows(outs))
-            tip = P.tip or P.hub
-            it, ih = P.outputs.index(tip), P.outputs.index(P.hub)
-            ct, ch = ca.DM(P.C[it:it + 1]), ca.DM(P.C[ih:ih + 1])
-            yt, yh = float(P.y_ref[it]), float(P.y_ref[ih])
-            nx, nc = P.nx, self.design.function.size1_out(0)
-            X = ca.MX.sym("X", nx + nc)
-            rt = ca.MX.sym("rt", 2)
-            G = [ca.MX.sym(n, *sh) for n, sh in (("Ac", Ac.shape), ("Bc", Bc.shape),
-                                                ("Cc", Cc.shape), ("Dc", Dc.shape))]
-            x, xc = X[:nx], X[nx:]
-            w = ca.vertcat(rt[0], ca.mtimes(Cy, x))
-            v = ca.mtimes(G[2], xc) + ca.mtimes(G[3], w)
-            e_tip = ca.mtimes(ct, x) - yt * rt[0]
-            e_hub = ca.mtimes(ch, x) - yh * rt[0]
-            late = ca.fmax(rt[1] - self.slew.move_time, 0)
-            stage = self.ts * (self.obj.get("ise_tip", 0) * e_tip ** 2
-                               + self.obj.get("ise_hub", 0) * e_hub ** 2
-                               + self.obj.get("effort", 0) * v ** 2
-                               + self.obj.get("settling", 0) * late * e_tip ** 2)
-            Xn = ca.vertcat(ca.mtimes(ca.DM(Ad), x) + ca.DM(Bd) * v,
-                            ca.mtimes(G[0], xc) + ca.mtimes(G[1], w))
-            F = ca.Function("step", [X, rt] + G, [Xn, stage, v])
-            acc = F.mapaccum("loop", self.N)
-            _, stages, vs = acc(ca.DM.zeros(nx + nc), ca.DM(tr), Ac, Bc, Cc, Dc)
-            J = J + ca.sum2(stages)
-            if math.isfinite(self.u_max):
-                cons.append(("u", vs.T))
-            # closed-loop matrix and its Gelfand spectral-radius bound
-            Acl = ca.vertcat(ca.horzcat(ca.DM(Ad) + ca.mtimes(ca.DM(Bd), ca.mtimes(Dc[:, 1:], Cy)),
-                                        ca.mtimes(ca.DM(Bd), Cc)),
-                             ca.horzcat(ca.mtimes(Bc[:, 1:], Cy), Ac))
-            self.closed_loops.append(Acl)
-            cons.append(("rho", log_spectral_bound(Acl, SQUARINGS)))
-        J = J / len(self.plants)
-        self.J = ca.Function("J", [z], [J])
-        g = ca.vertcat(*[c for _, c in cons]) if cons else ca.MX(0, 1)
-        self.lbg, self.ubg = [], []
-        self.kinds = [("torque" if k == "u" else "stability", c.shape[0]) for k, c in cons]
-        for kind, c in cons:
-            n = c.shape[0]
-            if kind == "u":
-                self.lbg += [-self.u_max] * n
-                self.ubg += [self.u_max] * n
-            else:
-                self.lbg += [-np.inf] * n
-                self.ubg += [math.log(self.rho_max)] * n
-        self.g_expr, self.z = g, z
-        self.G = ca.Function("g", [z], [g])
-        self.Acl = ca.Function("Acl", [z], self.closed_loops)
-        if self.min_damping is not None:
-            self._damping_callbacks()
+        _, stages, vs = F.mapaccum("loop", self.N)(ca.DM.zeros(nx + nc), ca.DM(tr), *mats)
+        Acl = ca.vertcat(ca.horzcat(ca.DM(Ad) + ca.mtimes(ca.DM(Bd), ca.mtimes(Dc[:, 1:], Cy)),
+                                    ca.mtimes(ca.DM(Bd), Cc)),
+                         ca.horzcat(ca.mtimes(Bc[:, 1:], Cy), Ac))
+        return ca.sum2(stages), vs, Acl
 
-    def _damping_callbacks(self):
-        z = self.z
-        self._damp_cbs = []
-        extra = []
+    def _build(self):
+        z = ca.MX.sym("z", len(self.names))
+        Ac, Bc, Cc, Dc, _ = self.design.function(self._gvec(z))
+        req, ts = self.req, self.ts
+        J = 0
+        cons = []           # (kind, expression, lower, upper)
+        self.grids = []
         for k, P in enumerate(self.plants):
-            fA = ca.Function(f"A{k}", [z], [ca.vec(self.closed_loops[k])])
-            dA = ca.Function(f"dA{k}", [z], [ca.jacobian(ca.vec(self.closed_loops[k]), z)])
-            ev = np.linalg.eigvals(P.A)
-            ev = ev[ev.imag > 1e-6]
-            targets = ev[np.argsort(ev.imag)][:self.damping_modes]
-            cb = _Damping(f"damping{k}", fA, dA, targets, self.ts, len(self.names))
-            self._damp_cbs.append(cb)
-            extra.append(cb(z))
-        self.g_expr = ca.vertcat(self.g_expr, *extra)
-        n = sum(e.shape[0] for e in extra)
-        self.kinds.append(("damping", n))
-        self.lbg += [self.min_damping] * n
-        self.ubg += [np.inf] * n
+            Jk, vs, Acl = self._slew_cost(P, (Ac, Bc, Cc, Dc))
+            J = J + Jk
+            if math.isfinite(self.u_max):
+                cons.append(("torque", vs.T / self.u_max, -1.0 + 1e-6, 1.0 - 1e-6))
+            w = np.unique(np.r_[frequency_grid(P, ts), self.extra_omega])
+            w = w[(w > 0) & (w < math.pi / ts)]
+            self.grids.append(w)
+            Pz = plant_response(P, self.design.outputs, ts, w)
+            rd = return_difference(Ac, Bc[:, 1:], Cc, Dc[:, 1:], Pz, w, ts)
+            cons.append(("margin", rd, 2 * math.log(req.min_margin * (1 + MARGIN_SLACK)),
+                         math.inf))
+            # decay: log ρ̂ / T ≤ -σ_min, in units of ω₁ (order 1)
+            cons.append(("decay", log_spectral_bound(Acl) / (ts * P.omega1), -math.inf,
+                         -req.min_decay / P.omega1))
+            fA = ca.Function(f"A{k}", [z], [ca.vec(Acl)])
+            dA = ca.Function(f"dA{k}", [z], [ca.jacobian(ca.vec(Acl), z)])
+            cb = Damping(f"damping{k}", fA, dA, DAMPING_ROWS, ts, req.band(P), len(self.names))
+            self.__dict__.setdefault("_callbacks", []).append(cb)
+            cons.append(("damping", cb(z), req.min_damping + DAMPING_SLACK, math.inf))
+        self.J = ca.Function("J", [z], [J / len(self.plants)])
+        self.z = z
+        self.g_expr = ca.vertcat(*[c for _, c, _, _ in cons])
+        self.kinds = [(kind, c.shape[0]) for kind, c, _, _ in cons]
+        self.lbg = np.concatenate([np.full(c.shape[0], lb) for _, c, lb, _ in cons])
+        self.ubg = np.concatenate([np.full(c.shape[0], ub) for _, c, _, ub in cons])
         self.G = ca.Function("g", [z], [self.g_expr])
+        J0 = self.objective(self.z0)
+        self.J0 = J0 if math.isfinite(J0) and J0 > 0 else 1.0
 
     # -- evaluation helpers (shared with the derivative-free comparison) -----------------------
     def objective(self, z):
@@ -223,8 +230,7 @@ class TuneProblem:
     def violations(self, z):
         """Largest violation per constraint kind at z (0 when satisfied)."""
         gv = np.asarray(self.G(z)).ravel()
-        lb, ub = np.asarray(self.lbg), np.asarray(self.ubg)
-        viol = np.maximum(gv - ub, 0) + np.maximum(lb - gv, 0)
+        viol = np.maximum(gv - self.ubg, 0) + np.maximum(self.lbg - gv, 0)
         viol = np.where(np.isfinite(viol), viol, np.inf)
         out, i = {}, 0
         for kind, n in self.kinds:
@@ -233,168 +239,122 @@ class TuneProblem:
         return out
 
     def penalized(self, z, weight=1e4):
-        """Objective + quadratic penalty on constraint violations (for Nelder–Mead)."""
-        gv = np.asarray(self.G(z)).ravel()
-        lb, ub = np.asarray(self.lbg), np.asarray(self.ubg)
-        viol = np.maximum(gv - ub, 0) + np.maximum(lb - gv, 0)
-        viol = np.where(np.isfinite(viol), viol, 1e6)
+        """J/J₀ + quadratic penalty on constraint and bound violations (for Nelder–Mead)."""
         z = np.asarray(z, float)
+        gv = np.asarray(self.G(z)).ravel()
+        viol = np.maximum(gv - self.ubg, 0) + np.maximum(self.lbg - gv, 0)
+        viol = np.where(np.isfinite(viol), viol, 1e6)
         bound = np.maximum(self.lbz - z, 0) + np.maximum(z - self.ubz, 0)
-        return self.objective(z) + weight * (float(np.sum(viol ** 2)) + float(np.sum(bound ** 2)))
+        J = self.objective(z) / self.J0
+        J = J if math.isfinite(J) else 1e12
+        return J + weight * (float(np.sum(viol ** 2)) + float(np.sum(bound ** 2)))
 
-    def solve(self, max_iter=100, tol=None, hessian=None, print_level=0):
-        hessian = hessian or ("limited-memory" if self.min_damping is not None else "exact")
-        # quasi-Newton converges linearly: a relative 1e-6 KKT tolerance (objective to ~1e-9)
-        tol = tol or (1e-8 if hessian == "exact" else 1e-6)
-        nlp = {"x": self.z, "f": self.J(self.z), "g": self.g_expr}
+    def solve(self, z0=None, max_iter=200, tol=1e-6, print_level=0):
+        nlp = {"x": self.z, "f": self.J(self.z) / self.J0, "g": self.g_expr}
         opts = {"ipopt.max_iter": max_iter, "ipopt.tol": tol, "ipopt.print_level": print_level,
-                "ipopt.acceptable_tol": 1e2 * tol, "ipopt.acceptable_iter": 10,
-                "print_time": False, "ipopt.hessian_approximation": hessian,
-                "ipopt.sb": "yes"}
+                "ipopt.acceptable_tol": 1e3 * tol, "ipopt.acceptable_iter": 5,
+                "ipopt.hessian_approximation": "limited-memory", "ipopt.mu_strategy": "monotone",
+                "print_time": False, "ipopt.sb": "yes"}
         if self._progress:
-            prog = self._progress
-
-            class _Iter(ca.Callback):
-                def __init__(self, nx, ng):
-                    ca.Callback.__init__(self)
-                    self.nx, self.ng, self.k = nx, ng, 0
-                    self.construct("iter", {})
-
-                def get_n_in(self): return ca.nlpsol_n_out()
-                def get_n_out(self): return 1
-                def get_name_in(self, i): return ca.nlpsol_out(i)
-                def get_name_out(self, i): return "ret"
-
-                def get_sparsity_in(self, i):
-                    n = ca.nlpsol_out(i)
-                    if n in ("f",):
-                        return ca.Sparsity.dense(1)
-                    if n in ("x", "lam_x"):
-                        return ca.Sparsity.dense(self.nx)
-                    if n in ("g", "lam_g"):
-                        return ca.Sparsity.dense(self.ng)
-                    return ca.Sparsity(0, 0)
-
-                def eval(self, arg):
-                    self.k += 1
-                    prog(f"ipopt iteration {self.k}: objective {float(arg[1]):.6g}")
-                    return [0]
-
-            self._iter_cb = _Iter(self.z.shape[0], self.g_expr.shape[0])
-            opts["iteration_callback"] = self._iter_cb
+            opts["iteration_callback"] = self._iter_cb = _Iter(self.z.shape[0],
+                                                               self.g_expr.shape[0],
+                                                               self._progress)
         S = ca.nlpsol("tune", "ipopt", nlp, opts)
         t0 = time.perf_counter()
-        sol = S(x0=self.z0, lbx=self.lbz, ubx=self.ubz, lbg=self.lbg, ubg=self.ubg)
+        sol = S(x0=self.z0 if z0 is None else z0, lbx=self.lbz, ubx=self.ubz,
+                lbg=self.lbg, ubg=self.ubg)
         wall = time.perf_counter() - t0
-        st = S.stats()
-        return np.asarray(sol["x"]).ravel(), float(sol["f"]), st, wall
+        return np.asarray(sol["x"]).ravel(), float(sol["f"]) * self.J0, S.stats(), wall
 
 
-class _Damping(ca.Callback):
-    """ζ of the closed-loop poles nearest given open-loop flexible poles, with exact Jacobian."""
+class _Iter(ca.Callback):
+    """IPOPT iteration callback printing progress."""
 
-    def __init__(self, name, fA, dA, targets, ts, nz, jac=False):
+    def __init__(self, nx, ng, progress):
         ca.Callback.__init__(self)
-        self.fA, self.dA, self.targets, self.ts, self.nz = fA, dA, targets, ts, nz
-        self.n = int(round(math.sqrt(fA.size1_out(0))))
-        self.jac = jac
-        self.construct(name, {"enable_fd": False})
+        self.nx, self.ng, self.k, self.progress = nx, ng, 0, progress
+        self.construct("iter", {})
 
-    def get_n_in(self): return 1 if not self.jac else 2
+    def get_n_in(self): return ca.nlpsol_n_out()
     def get_n_out(self): return 1
+    def get_name_in(self, i): return ca.nlpsol_out(i)
+    def get_name_out(self, i): return "ret"
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.nz) if i == 0 else ca.Sparsity.dense(len(self.targets))
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(len(self.targets)) if not self.jac else \
-            ca.Sparsity.dense(len(self.targets), self.nz)
-
-    def _poles(self, z):
-        A = np.asarray(self.fA(z)).reshape(self.n, self.n, order="F")
-        lam, V = np.linalg.eig(A)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.log(lam.astype(complex)) / self.ts     # z = 0 (delay states): -inf
-        picks = []
-        for t in self.targets:
-            cand = np.where((s.imag > 0) & np.isfinite(s))[0]
-            j = cand[np.argmin(np.abs(s[cand] - t))]
-            picks.append(j)
-        return A, lam, V, s, picks
+        n = ca.nlpsol_out(i)
+        if n == "f":
+            return ca.Sparsity.dense(1)
+        if n in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if n in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.ng)
+        return ca.Sparsity(0, 0)
 
     def eval(self, arg):
-        z = np.asarray(arg[0]).ravel()
-        A, lam, V, s, picks = self._poles(z)
-        zeta = np.array([-s[j].real / abs(s[j]) for j in picks])
-        if not self.jac:
-            return [zeta]
-        W = np.linalg.inv(V).conj().T        # left eigenvectors: W^H A = Λ W^H
-        dA = np.asarray(self.dA(z))           # (n*n, nz), column-major vec
-        out = np.zeros((len(picks), self.nz))
-        for r, j in enumerate(picks):
-            v, w = V[:, j], W[:, j]
-            # dλ/dA_ab = conj(w_a) v_b / (w^H v); vec column-major: index a + n b
-            G = np.outer(w.conj(), v) / (w.conj() @ v)
-            dlam = G.ravel(order="F") @ dA
-            ds = dlam / (lam[j] * self.ts)
-            sj = s[j]
-            # ζ = -Re s / |s| ; dζ = -(dRe |s| - Re s d|s|) / |s|², d|s| = Re(conj(s) ds)/|s|
-            dabs = (np.conj(sj) * ds).real / abs(sj)
-            out[r] = -(ds.real * abs(sj) - sj.real * dabs) / abs(sj) ** 2
-        return [out]
-
-    def has_jacobian(self): return not self.jac
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jcb = _Damping(name, self.fA, self.dA, self.targets, self.ts, self.nz, jac=True)
-        x = ca.MX.sym("x", self.nz)
-        out = ca.MX.sym("out", ca.Sparsity(len(self.targets), 1))
-        return ca.Function(name, [x, out], [self._jcb(x, ca.MX.zeros(len(self.targets)))],
-                           inames, onames)
-
-
-def log_spectral_bound(A, squarings=SQUARINGS):
-    """log ‖A^M‖_F / M, M = 2^squarings, by normalized repeated squaring (≥ log ρ(A))."""
-    nrm = ca.sqrt(ca.sumsqr(A))
-    B = A / nrm
-    logn = ca.log(nrm)
-    for _ in range(squarings):
-        B = ca.mtimes(B, B)
-        n = ca.sqrt(ca.sumsqr(B))
-        B = B / n
-        logn = 2 * logn + ca.log(n)
-    return logn / 2 ** squarings
+        self.k += 1
+        self.progress(f"ipopt iteration {self.k}: scaled objective {float(arg[1]):.6g}")
+        return [0]
 
 
 def tune(design: Design, plants=None, objective="ise_tip", slew: Slew | None = None,
-         min_damping=None, damping_modes=1, min_decay=0.0, span=100.0, max_iter=100,
-         progress=None):
-    """Tune the design's gains; returns a :class:`TuneResult` (nominal plant first)."""
+         req: Requirements | None = None, max_iter=200, refinements=3, progress=None):
+    """Tune the design's gains; returns a :class:`TuneResult` (nominal plant first).
+
+    ``success`` means IPOPT converged (:data:`SUCCESS`) *and* the result meets ``req`` on the
+    dense check of every plant and the torque limit on every slew."""
     plants = plants or [design.plant]
+    req = req or Requirements()
     obj = parse_objective(objective) if isinstance(objective, str) else objective
     slew = slew or Slew()
-    if progress:
-        progress(f"building the closed-loop slew ({int(round(slew.horizon / design.ctrl.sample_time))}"
-                 f" samples x {len(plants)} plant(s)) with exact derivatives")
-    prob = TuneProblem(design, plants, obj, slew, min_damping, damping_modes, min_decay,
-                       span, progress)
-    J0 = prob.objective(prob.z0)
-    zf, Jf, st, wall = prob.solve(max_iter=max_iter)
-    gains = prob.gains_of(zf)
-    real = design.realize(gains)
-    checks = []
-    for P in plants:
-        cl = closed_loop(P, real)
+    g_start, _checks, met = back_off(design, plants, req)
+    if progress and g_start != design.gains:
+        progress("start backed off to meet the requirements" if met else
+                 "no backed-off start meets the requirements: IPOPT restores feasibility")
+    design.set_gains(g_start)
+    extra, zf, total_iter, wall, ev = [], None, 0, 0.0, {}
+    for _round in range(refinements + 1):
+        if progress:
+            progress(f"building the closed-loop slew ({len(reference(slew.amplitude, slew.move_time, slew.horizon, design.ctrl.sample_time, slew.profile)[0]) - 1}"
+                     f" samples x {len(plants)} plant(s)) with exact derivatives")
+        prob = TuneProblem(design, plants, obj, slew, req, extra, progress)
+        if zf is None:
+            z0 = prob.z0
+            J0 = prob.objective(z0)
+            viol0 = prob.violations(z0)
+        zf, Jf, st, w = prob.solve(z0=None if _round == 0 else _z_in(prob, gains),
+                                   max_iter=max_iter)
+        total_iter += int(st.get("iter_count", 0))
+        wall += w
+        for k in ("n_call_nlp_f", "n_call_nlp_grad_f", "n_call_nlp_g", "n_call_nlp_jac_g"):
+            ev[k] = ev.get(k, 0) + int(st.get(k, 0))
+        gains = prob.gains_of(zf)
+        real = design.realize(gains)
+        checks = [assess(P, real, req) for P in plants]
+        dips = [c["w_min_return_difference"] for c in checks if "margin" in c["violations"]]
+        if not dips or st.get("return_status") not in SUCCESS:
+            break
+        extra += [w * f for w in dips for f in (0.999, 1.0, 1.001)]
+    status = str(st.get("return_status"))
+    for P, c in zip(plants, checks):
         tr = simulate_discrete(P, real, prob.r, saturate=False)
-        checks.append({"stable": cl.stable, "spectral_radius": float(np.max(np.abs(cl.poles))),
-                       "flexible_damping": flexible_damping(P, cl, max(2, damping_modes)),
-                       "u_peak": float(np.max(np.abs(tr.u)))})
+        c["u_peak"] = float(np.max(np.abs(tr.u)))
+        if c["u_peak"] > real.u_max * (1 + 1e-6):
+            c["violations"]["torque"] = c["u_peak"] - real.u_max
+            c["ok"] = False
+    on = [k for i, k in enumerate(prob.names)
+          if min(zf[i] - prob.lbz[i], prob.ubz[i] - zf[i]) <= 1e-4 * max(1.0, abs(zf[i]))]
     cl0 = closed_loop(plants[0], real)
-    ev = {k: int(st.get(k, 0)) for k in ("n_call_nlp_f", "n_call_nlp_grad_f", "n_call_nlp_g",
-                                          "n_call_nlp_jac_g", "n_call_nlp_hess_l")}
-    res = TuneResult(gains, prob.gains_of(prob.z0), J0, Jf, int(st.get("iter_count", 0)),
-                     str(st.get("return_status")), bool(st.get("success")), ev, wall, real,
-                     [[float(p.real), float(p.imag)] for p in cl0.poles], checks)
-    res.violation_initial = prob.violations(prob.z0)
-    res.problem = prob
+    res = TuneResult(gains, prob.gains_of(prob.z0) if _round == 0 else g_start, J0,
+                     prob.objective(zf), total_iter, status,
+                     status in SUCCESS and all(c["ok"] for c in checks), ev, wall, real,
+                     [[float(p.real), float(p.imag)] for p in cl0.poles], checks, viol0,
+                     {k: prob.bounds[k] for k in prob.names}, on, met, prob)
+    res.gains_initial = dict(g_start)
     return res
+
+
+def _z_in(prob, gains):
+    """Decision vector of given gains in ``prob``'s scaling (clipped into its bounds)."""
+    g = np.array([gains[k] for k in prob.names])
+    z = np.where(prob.log, np.log(np.maximum(g, 1e-300) / prob.scale), g / prob.scale)
+    return np.clip(z, prob.lbz, prob.ubz)
