@@ -460,3 +460,35 @@ def test_presets_on_a_second_configuration(name):
     _t, r = C.slew(0.5, 0.5, 0.5, real.ts)
     tr = C.simulate_discrete(P, real, r)
     assert np.max(np.abs(tr.u)) <= real.u_max
+
+
+MATRIX = ["pd", "pid", "pd_tip", "lqg", "pd_slew", "pid_continuous", "pd_tip_slew", "lqg_slew"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("config, extra", [("hub_beam", []),
+                                           ("rotor_shaft_hub_beam", ["--set", "lab"])])
+@pytest.mark.parametrize("name", MATRIX)
+def test_tune_matrix(capsys, config, extra, name):
+    """Every preset and shipped controller file, on both configurations, from its own start
+    and the default reference: tune exits 0 and the loop meets the requirements on an
+    independent dense check (python-control)."""
+    rc = main(["tune", config, *extra, "--controller", name, "--json"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err.strip().splitlines()[-1]
+    out = json.loads(cap.out)
+    assert out["status"] in T.SUCCESS
+    method = "assumed_modes" if config == "hub_beam" else "fem"
+    m = flexsym.load(config, method)
+    P = C.make_plant(m, m.params(set_name=extra[1] if extra else None), zeta=0.01)
+    d = C.design(C.load_controller(name), P)
+    real = d.realize(out["gains"])
+    _check_shippable(P, real, C.Requirements())
+    m0, m1 = out["margins_initial"], out["margins"]
+    print(f"\nMATRIX {config} {name}: {out['status']} it {out['iterations']} "
+          f"min|1+L| {m0['min_return_difference']:.3f}->{m1['min_return_difference']:.3f} "
+          f"GM {m0['gain_margin_db']}->{m1['gain_margin_db']} dB "
+          f"PM {m0['phase_margin_deg']}->{m1['phase_margin_deg']} deg "
+          f"zeta_min {m1['zeta_min']:.4f} decay {m1['decay']:.3f} "
+          f"J {out['objective_initial']:.4g}->{out['objective_final']:.4g} "
+          f"on_bounds {out['on_bounds']} wall {out['wall_time']:.1f}s")

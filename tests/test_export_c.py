@@ -194,3 +194,24 @@ def test_single_precision_export(plant, tmp_path):
     und = subprocess.run(["arm-none-eabi-nm", "-u", str(obj)], capture_output=True,
                          text=True).stdout
     assert "__aeabi_d" not in und, und
+
+
+def test_harness_closed_loop_half_detects_mismatch(exported, tmp_path):
+    """Perturb one recorded closed-loop *output* (ref_y, compared only by the plant-in-the-loop
+    half against TOL_CL): the harness must fail there, with the replay half still passing."""
+    dst = tmp_path / "tampered_y"
+    shutil.copytree(exported["lqg"]["dir"], dst)
+    check = (dst / "check.c").read_text()
+    marker = re.search(r"static const double ref_y\[STEPS\]\[\d+\] = \{\n", check)
+    head, tail = check[:marker.end()], check[marker.end():]
+    rows = tail.split("\n")
+    k = 150                          # mid-trajectory: the tip is moving
+    vals = rows[k].strip().strip("{},").split(", ")
+    vals[-1] = repr(float(vals[-1]) * (1 + 1e-8) + 1e-9)
+    rows[k] = "    { " + ", ".join(vals) + " },"
+    (dst / "check.c").write_text(head + "\n".join(rows))
+    r = _make(dst, "check", CFLAGS=STRICT)
+    assert r.returncode != 0 and "MISMATCH" in r.stdout
+    replay = re.search(r"controller replay: .* max relative error ([0-9.e+-]+)", r.stdout)
+    closed = re.search(r"closed loop with plant: .* max relative error ([0-9.e+-]+)", r.stdout)
+    assert float(replay.group(1)) <= 1e-10 < float(closed.group(1))

@@ -7,7 +7,8 @@
 
 All take the common options (--set, --param, --assume, --method, --modes, --json) and
 --sample-time, --u-max, --zeta (modal damping of the plant, default 0.01). ``--method exact``
-(the default of the common options) means the state-space truncation ``assumed_modes``.
+(the default of the common options) means the state-space truncation ``assumed_modes`` (``fem``
+where assumed modes do not apply).
 """
 from __future__ import annotations
 
@@ -109,8 +110,17 @@ def _setup(args):
         ov["sample_time"] = number(args.sample_time, "--sample-time", low=0.0, strict=True)
     if args.u_max is not None:
         ov["u_max"] = number(args.u_max, "--u-max", low=0.0, strict=True, allow_inf=True)
-    model = Model(args.config, args.method, args.modes, args.backend,
-                  assumptions=assumptions(args.assume), progress=_progress)
+    try:
+        model = Model(args.config, args.method, args.modes, args.backend,
+                      assumptions=assumptions(args.assume), progress=_progress)
+    except ConfigError:
+        if args.method != "assumed_modes" or args.modes is not None:
+            raise
+        # ``exact`` asks for a state-space truncation: FEM where assumed modes do not apply
+        _progress("assumed modes do not apply to this configuration: using fem")
+        args.method = "fem"
+        model = Model(args.config, "fem", None, args.backend,
+                      assumptions=assumptions(args.assume), progress=_progress)
     values = model.resolve_parameters(args.set_name, overrides(args.param))
     plant = make_plant(model, model.params(values), zeta=zeta)
     ctrl = load_controller(args.controller, ov)
