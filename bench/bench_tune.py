@@ -1,7 +1,7 @@
 """IPOPT (exact CasADi derivatives) vs Nelder–Mead (scipy, derivative-free) on the same
 constrained tuning problem, 2, 4 and 6 gains: pd_slew (kp, kd), pd_tip_slew (kp, kd, kt, ktd),
 and an LQG whose state-feedback row K1..K6 is tuned directly; hub_beam, assumed modes n = 2,
-ζ = 0.01, 500 Hz, 0.5 rad cycloidal slew in 0.3 s, 0.6 s horizon, objective Σ e_tip² T, with the
+ζ = 0.01, 500 Hz, 0.5 rad cycloidal slew in 0.5 s, 1 s horizon, objective Σ e_tip² T, with the
 default requirements of :mod:`flexsym.runtime.control.requirements` (|u| ≤ u_max,
 min|1 + L| ≥ 0.5 on the grid, ζ ≥ 0.05 below 2 ω₁, decay ≥ 0.1 1/s, gain bounds).
 
@@ -71,7 +71,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="fewer NM evaluations")
     a = ap.parse_args(argv)
     plant = C.make_plant(flexsym.load("hub_beam", "assumed_modes", 2), zeta=0.01)
-    slew = T.Slew(0.5, 0.3, 0.6)
+    slew = T.Slew(0.5, 0.5, 1.0)
     req = C.Requirements()
     rows = []
     for name, d in cases(plant):
@@ -92,7 +92,7 @@ def main(argv=None):
         target = Jf * (1 + 1e-3)
         print(f"[bench] {name}: IPOPT {st['return_status']} J {J0:.6g} -> {Jf:.6g} in "
               f"{st['iter_count']} iterations, {wall:.3f} s", file=sys.stderr)
-        nm, nm_wall = nelder_mead(prob, target, 1000 if a.quick else 6000)
+        nm, nm_wall = nelder_mead(prob, target, 1000 if a.quick else 3000)
         print(f"[bench] {name}: Nelder–Mead best {nm['best']:.6g} after {nm['n']} evaluations, "
               f"{nm_wall:.3f} s; reached target: {nm['hit']}", file=sys.stderr)
         rows.append((name, len(prob.names), J0, Jf, st, wall, t_f, t_g, nm, nm_wall))
@@ -110,7 +110,7 @@ def main(argv=None):
         print(f"| {name} | {ng} | {J0:.5g} | {Jf:.5g} | {st['return_status']} | "
               f"{st['iter_count']} | {nf} / {ngr} | {wall:.3f} | {ev} | {tm} | "
               f"{nm['best']:.5g} | {er} | {tr} |")
-    print("\none objective evaluation (300-sample closed loop): "
+    print("\none objective evaluation (500-sample closed loop): "
           + ", ".join(f"{r[0]} {1e3 * r[6]:.2f} ms (gradient {1e3 * r[7]:.2f} ms)" for r in rows))
     print("eval ratio = NM evaluations / (IPOPT objective + gradient evaluations); "
           "time ratio = NM wall / IPOPT wall (same run)")

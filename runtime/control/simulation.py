@@ -9,7 +9,7 @@ from dataclasses import dataclass, replace
 import casadi as ca
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, SolverError
 from .realization import Realization
 
 def slew(amplitude, move_time, horizon, ts, profile="cycloidal"):
@@ -102,7 +102,11 @@ def simulate(plant, real: Realization, r, x0=None, saturate=True, rtol=1e-10, at
         uk, vk, xc = real_u.step_fast(xc, w)
         Y.append(y), U.append(uk), V.append(vk), W.append(w), X.append(xk)
         if k < N:
-            xk = F(x0=xk, u=uk)["xf"].full().ravel()
+            try:
+                xk = F(x0=xk, u=uk)["xf"].full().ravel()
+            except RuntimeError as exc:
+                raise SolverError(f"closed loop: cvodes failed over sample {k} "
+                                  f"(t = {k * real.ts:g} s): {str(exc).splitlines()[0]}") from None
         if progress and k and k % 1000 == 0:
             progress(f"simulated {k}/{N} samples")
     t = np.arange(N + 1) * real.ts

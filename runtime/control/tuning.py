@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, SolverError
 from .closed_loop import closed_loop, plant_response, frequency_grid
 from .constraints import Damping, log_spectral_bound, return_difference
 from .design import Design
@@ -261,8 +261,11 @@ class TuneProblem:
                                                                self._progress)
         S = ca.nlpsol("tune", "ipopt", nlp, opts)
         t0 = time.perf_counter()
-        sol = S(x0=self.z0 if z0 is None else z0, lbx=self.lbz, ubx=self.ubz,
-                lbg=self.lbg, ubg=self.ubg)
+        try:
+            sol = S(x0=self.z0 if z0 is None else z0, lbx=self.lbz, ubx=self.ubz,
+                    lbg=self.lbg, ubg=self.ubg)
+        except RuntimeError as exc:
+            raise SolverError(f"tune: IPOPT failed: {str(exc).splitlines()[0]}") from None
         wall = time.perf_counter() - t0
         return np.asarray(sol["x"]).ravel(), float(sol["f"]) * self.J0, S.stats(), wall
 
