@@ -26,7 +26,7 @@ from .plant import Plant, make_plant
 from .realization import Realization
 from .lqg import (_process_noise, _weights_lqg, defaults, design_lqg, kleinman,
                   kleinman_numeric)
-from .closed_loop import (ClosedLoop, closed_loop, closed_loop_continuous, damping,
+from .closed_loop import (ClosedLoop, closed_loop, closed_loop_continuous,
                           flexible_damping, ise, loop_response, margins, poles_json)
 from .design import Design, design, tustin
 from .simulation import Trajectory, simulate, simulate_discrete, slew

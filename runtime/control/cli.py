@@ -267,17 +267,14 @@ def cmd_tune(args):
 def cmd_export_c(args):
     from . import export as E
     model, values, P, d = _setup(args)
-    rec = d.ctrl.reference or {}
+    ref, _source = _reference(args, d)      # the same profile closed-loop and tune use
     real = d.realize()
     steps = args.steps if args.steps is not None else \
-        (int(round(rec["horizon"] / real.ts)) if rec else 400)
+        (int(round(ref.horizon / real.ts)) if d.ctrl.reference else 400)
     steps = number(steps, "--steps", low=2, integer=True)
-    amp = number(args.amplitude if args.amplitude is not None else rec.get("amplitude", 0.5),
-                 "--amplitude", low=0.0, strict=True)
     res = E.export(d, args.out, args.prefix, plant=not args.no_plant, steps=steps,
-                   amplitude=amp, profile=rec.get("profile", "step"),
-                   move_time=rec.get("move_time"), precision=args.precision,
-                   progress=_progress)
+                   amplitude=ref.amplitude, profile=ref.profile, move_time=ref.move_time,
+                   precision=args.precision, progress=_progress)
     info = {"dir": res["dir"], "prefix": res["prefix"], "files": res["files"]}
     if args.json:
         print(json.dumps(info))

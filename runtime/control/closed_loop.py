@@ -49,15 +49,6 @@ def closed_loop_continuous(plant: Plant, design: Design, gains=None):
     return A, np.linalg.eigvals(A)
 
 
-def damping(s_poles):
-    """(ωn, ζ) of the s-plane poles, oscillatory ones sorted by ωn."""
-    s = np.asarray(s_poles)
-    osc = s[(s.imag > 1e-9) & np.isfinite(s)]
-    osc = osc[np.argsort(np.abs(osc))]
-    wn = np.abs(osc)
-    return wn, -osc.real / wn
-
-
 def flexible_damping(plant, cl, n_modes=1):
     """Damping of the closed-loop poles nearest the first n open-loop flexible modes."""
     ev = np.linalg.eigvals(plant.A)
