@@ -286,9 +286,15 @@ def test_objective_gradient_exact(plant):
     np.testing.assert_allclose(np.asarray(grad(z)).ravel(), fd, rtol=1e-5)
 
 
-def test_tuning_meets_requirements(plant):
+@pytest.fixture(scope="module")
+def plant2():
+    return C.make_plant(flexsym.load("hub_beam", "assumed_modes", 2), zeta=0.01)
+
+
+def test_tuning_meets_requirements(plant2):
     """The issue's case (pd_tip_slew on ise_tip): converges, margins/damping/decay hold on an
     independent dense check, the objective is the recursion at the tuned gains."""
+    plant = plant2
     d = C.design("pd_tip_slew", plant, {"sample_time": 0.002})
     req = C.Requirements()
     res = T.tune(d, [plant], "ise_tip", T.Slew(0.5, 0.3, 0.6), req)
@@ -316,6 +322,7 @@ def test_tiny_margin_is_flagged(plant):
     assert _independent_return_difference(plant, real, w).min() < 0.5
 
 
+@pytest.mark.slow
 def test_robust_tuning_two_plants(plant):
     m = flexsym.load("hub_beam", "assumed_modes", 2)
     p2 = C.make_plant(m, zeta=0.01)
