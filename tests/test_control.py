@@ -500,3 +500,16 @@ def test_tune_matrix(capsys, config, extra, name):
           f"zeta_min {m1['zeta_min']:.4f} decay {m1['decay']:.3f} "
           f"J {out['objective_initial']:.4g}->{out['objective_final']:.4g} "
           f"on_bounds {out['on_bounds']} wall {out['wall_time']:.1f}s")
+
+
+def test_lqg_with_underdamped_observer_is_refused(plant, capsys):
+    """The Kalman poles are fixed by the noise options: if one below the bandwidth is damped
+    less than ζ_min, tune says so in one line (nothing to tune can fix it)."""
+    d = C.design({"kind": "lqg", "u_max": 20.0, "options": {"v_theta": 1e-2, "v_tip": 1e2,
+                                                             "w_process": 1e4}}, plant)
+    ev = np.linalg.eigvals(d.Am - d.L @ d.Cy)
+    s = np.log(ev.astype(complex)) / d.ctrl.sample_time
+    s = s[np.abs(s) < 2 * plant.omega1]
+    req = C.Requirements(min_damping=float(np.min(-s.real / np.abs(s))) + 0.01)
+    with pytest.raises(ConfigError, match="Kalman predictor pole"):
+        T.tune(d, [plant], "ise_tip", T.Slew(0.5, 0.3, 0.3), req)

@@ -309,6 +309,7 @@ def tune(design: Design, plants=None, objective="ise_tip", slew: Slew | None = N
     req = req or Requirements()
     obj = parse_objective(objective) if isinstance(objective, str) else objective
     slew = slew or Slew()
+    _observer_check(design, req)
     g_start, _checks, met = back_off(design, plants, req)
     if progress and g_start != design.gains:
         progress("start backed off to meet the requirements" if met else
@@ -361,3 +362,27 @@ def _z_in(prob, gains):
     g = np.array([gains[k] for k in prob.names])
     z = np.where(prob.log, np.log(np.maximum(g, 1e-300) / prob.scale), g / prob.scale)
     return np.clip(z, prob.lbz, prob.ubz)
+
+
+def _observer_check(design: Design, req: Requirements):
+    """LQG: the Kalman predictor's poles eig(A - L C) are closed-loop poles (separation) fixed
+    by the noise options, not by the tuned LQR weights; if one below the bandwidth is damped
+    less than ζ_min no gains can meet the requirement — say so before IPOPT tries."""
+    if design.ctrl.kind != "lqg":
+        return
+    ts = design.ctrl.sample_time
+    ev = np.linalg.eigvals(design.Am - design.L @ design.Cy)
+    if design.ctrl.time_domain == "continuous":
+        ev = np.exp(ev * ts)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.log(ev.astype(complex)) / ts
+    s = s[np.isfinite(s) & (np.abs(s) < req.band(design.plant))]
+    if len(s):
+        zeta = -s.real / np.abs(s)
+        j = int(np.argmin(zeta))
+        if zeta[j] < req.min_damping:
+            raise ConfigError(
+                f"lqg {design.ctrl.name}: the Kalman predictor pole at {abs(s[j]):.4g} rad/s "
+                f"has damping {zeta[j]:.3g} < {req.min_damping:g}; it is set by the noise "
+                f"options (w_process, v_theta, v_tip), not by the tuned weights: change them "
+                f"or --min-damping")
