@@ -170,6 +170,11 @@ class LqrGain(ca.Callback):
     def eval(self, arg):
         import control
         q = np.asarray(arg[0], float).ravel()
+        cache = self.__dict__.setdefault("_cache", {})
+        if q.tobytes() in cache:    # f, g and their derivatives ask for the same points
+            return [ca.DM(cache[q.tobytes()])]
+        if len(cache) > 256:
+            cache.clear()
         Q = sum(q[i] * self.parts[k] for i, k in enumerate(("q_theta", "q_tip", "q_rate"))) \
             + self.parts["fixed"]
         lqr = control.dlqr if self.discrete else control.lqr
@@ -177,4 +182,5 @@ class LqrGain(ca.Callback):
             K = np.asarray(lqr(self.A, self.B, Q, np.array([[q[3]]]))[0], float)
         except (ValueError, np.linalg.LinAlgError):
             K = np.full((1, self.A.shape[0]), np.nan)   # IPOPT backs off a NaN trial point
+        cache[q.tobytes()] = K
         return [ca.DM(K)]
