@@ -1,14 +1,18 @@
 """Controller verbs of the ``flexsym`` command line (discovered by :mod:`flexsym.runtime.cli`).
 
-    flexsym closed-loop CONFIG --controller pd|pid|pd_tip|lqg|FILE.toml [--amplitude 0.5] [--out DIR] [--json]
-    flexsym tune CONFIG --controller ... [--objective ise_tip+settling] [--min-damping 0.05]
-                 [--robust M_tip=-50%,+50%] [--save tuned.toml] [--out DIR] [--json]
-    flexsym export-c CONFIG --controller ... --out DIR [--prefix NAME] [--no-plant] [--steps 400]
+    flexsym closed-loop CONFIG --controller pd|pid|pd_tip|lqg|FILE.toml [--profile cycloidal|step]
+                 [--amplitude A --move-time T --horizon H] [--linear] [--out DIR] [--json]
+    flexsym tune CONFIG --controller ... [--objective ise_tip+settling] [--min-margin 0.5]
+                 [--min-damping 0.05] [--damping-bandwidth W] [--min-decay 0.1]
+                 [--robust M_tip=-50%,+50%] [--max-iter 200] [--save tuned.toml] [--out DIR]
+    flexsym export-c CONFIG --controller ... --out DIR [--prefix NAME] [--no-plant] [--steps N]
 
 All take the common options (--set, --param, --assume, --method, --modes, --json) and
 --sample-time, --u-max, --zeta (modal damping of the plant, default 0.01). ``--method exact``
 (the default of the common options) means the state-space truncation ``assumed_modes`` (``fem``
-where assumed modes do not apply).
+where assumed modes do not apply). The reference slew is the controller file's ``[reference]``
+(written by ``tune --save``) unless options override it. Every numeric option is range-checked
+(one-line :class:`ConfigError`); solver failures are one-line :class:`SolverError`\ s.
 """
 from __future__ import annotations
 
