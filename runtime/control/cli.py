@@ -12,7 +12,7 @@ All take the common options (--set, --param, --assume, --method, --modes, --json
 (the default of the common options) means the state-space truncation ``assumed_modes`` (``fem``
 where assumed modes do not apply). The reference slew is the controller file's ``[reference]``
 (written by ``tune --save``) unless options override it. Every numeric option is range-checked
-(one-line :class:`ConfigError`); solver failures are one-line :class:`SolverError`\ s.
+(one-line :class:`ConfigError`); solver failures are one-line SolverErrors.
 """
 from __future__ import annotations
 
