@@ -102,7 +102,7 @@ class Design:
         self.gains = {**self.gains, **gains}
         if self.ctrl.kind == "lqg" and not self.direct_k:
             self.K0 = design_lqg(self.ctrl, self.plant, self.outputs,
-                                 {**self.options, **self.gains})[0]
+                                 {**self.options, **self.gains}, kalman=False)[0]
             self._function = None
 
     # continuous or discrete matrices (casadi), discretized (Tustin) when continuous
@@ -242,7 +242,8 @@ class Design:
             return np.array([[g[f"K{i + 1}"] for i in range(len(self.gain_names))]])
         if all(g[k] == self.gains[k] for k in self.gain_names):
             return self.K0
-        K, *_ = design_lqg(self.ctrl, self.plant, self.outputs, {**self.options, **g})
+        K, *_ = design_lqg(self.ctrl, self.plant, self.outputs, {**self.options, **g},
+                           kalman=False)
         return K
 
     def realize(self, gains=None) -> Realization:

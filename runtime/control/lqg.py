@@ -118,8 +118,9 @@ def _process_noise(B, opts):
     return Q
 
 
-def design_lqg(ctrl, plant, outs, opts):
-    """(K, L, model A/B) of the LQG controller: discrete (ZOH plant) or continuous."""
+def design_lqg(ctrl, plant, outs, opts, kalman=True):
+    """(K, L, model A/B, Cy) of the LQG controller: discrete (ZOH plant) or continuous.
+    ``kalman=False``: L is None (the predictor does not depend on the LQR weights)."""
     import control
     Cy = plant.output_rows(outs)
     disc = ctrl.time_domain == "discrete"
@@ -139,6 +140,8 @@ def design_lqg(ctrl, plant, outs, opts):
                                           if disc else np.linalg.eigvals(A - B @ K).real.max() >= 0):
             raise ConfigError("lqg: the LQR Riccati equation has no stabilizing solution for "
                               "these weights") from None
+    if not kalman:
+        return K, None, A, B, Cy
     try:
         L = np.asarray(lqe(A, np.eye(len(A)), Cy, _process_noise(B, opts), RN)[0], float)
     except (ValueError, np.linalg.LinAlgError) as exc:
