@@ -12,6 +12,7 @@ import numpy as np
 from .plant import Plant
 from .realization import Realization
 
+
 @dataclass
 class ClosedLoop:
     A: np.ndarray          # discrete closed loop (plant ZOH + controller), no saturation
@@ -19,11 +20,11 @@ class ClosedLoop:
     poles: np.ndarray      # z-plane
     s_poles: np.ndarray    # log(z)/ts
     stable: bool
-    continuous_A: np.ndarray | None = None   # continuous-time controllers: analog loop
-    continuous_poles: np.ndarray | None = None
 
 
-def closed_loop(plant: Plant, real: Realization, ctrl_cont=None) -> ClosedLoop:
+def closed_loop(plant: Plant, real: Realization) -> ClosedLoop:
+    """Sampled closed loop [x; xc]_{k+1} = A [x; xc]_k + B r_k of the ZOH plant and the
+    controller in its linear range (u = v), its z-plane poles and s = ln(z)/T."""
     Ad, Bd = plant.discrete(real.ts)
     Cy = plant.output_rows(real.inputs[1:])
     Dr, Dy = real.Dc[:1], real.Dc[1:]
@@ -35,8 +36,7 @@ def closed_loop(plant: Plant, real: Realization, ctrl_cont=None) -> ClosedLoop:
     z = np.linalg.eigvals(A)
     with np.errstate(divide="ignore", invalid="ignore"):
         s = np.log(z.astype(complex)) / real.ts     # z = 0 (delay states) -> -inf
-    out = ClosedLoop(A, B, z, s, bool(np.max(np.abs(z)) < 1 - 1e-12))
-    return out
+    return ClosedLoop(A, B, z, s, bool(np.max(np.abs(z)) < 1 - 1e-12))
 
 
 def closed_loop_continuous(plant: Plant, design: Design, gains=None):
