@@ -75,9 +75,10 @@ def _worker_model(config, assumptions):
     return _MODELS[key]
 
 
-def progress_bar(done, total, t0, label, stream=sys.stderr):
+def progress_bar(done, total, t0, label, stream=None):
     if done not in (1, total) and done % max(1, total // 20):
         return                     # about 20 updates per sweep
+    stream = stream or sys.stderr  # the stream of the moment (it may have been replaced)
     width = 30
     filled = int(width * done / total)
     rate = done / max(time.perf_counter() - t0, 1e-9)
