@@ -34,7 +34,7 @@ RESERVED = {
     "auto", "case", "char", "const", "default", "do", "double", "enum", "extern", "float", "goto",
     "int", "long", "register", "short", "signed", "sizeof", "static", "struct", "switch",
     "typedef", "union", "unsigned", "void", "volatile", "ca", "np", "p", "lam", "xi", "x", "t",
-    "s", "I", "E_", "pi", "inline", "restrict",
+    "s", "E_", "pi", "inline", "restrict",
 }
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
@@ -95,14 +95,29 @@ class Configuration:
     report: str | None = None   # the report family (runtime/report/), by source paper
     reference: str = ""         # published reference data (TOML text), shipped in generated/
 
+    def holds(self, when) -> bool:
+        """A ``when`` condition: None (always), ``"flag"`` or ``"not flag"``."""
+        if when is None:
+            return True
+        negate, flag = when.startswith("not "), when.removeprefix("not ")
+        return self.assumptions.get(flag, False) != negate
+
     @property
     def active_components(self) -> list[ComponentDecl]:
-        return [c for c in self.components.values()
-                if c.when is None or self.assumptions.get(c.when, False)]
+        return [c for c in self.components.values() if self.holds(c.when)]
 
     def _active(self, table: dict) -> dict:
-        return {k: v for k, v in table.items()
-                if v.get("when") is None or self.assumptions.get(v["when"], False)}
+        """Entries whose ``when`` holds; an entry given as alternatives (a TOML array of
+        tables, each with its own ``when``) resolves to the one that holds."""
+        out = {}
+        for k, v in table.items():
+            alts = [a for a in (v if isinstance(v, list) else [v]) if self.holds(a.get("when"))]
+            if len(alts) > 1:
+                raise ConfigError(f"{k}: {len(alts)} alternatives hold at once "
+                                  f"(their 'when' conditions must exclude each other)")
+            if alts:
+                out[k] = alts[0]
+        return out
 
     @property
     def active_inputs(self) -> dict:
@@ -245,6 +260,15 @@ def _reference(rel, source: str) -> str:
     return text
 
 
+def _check_when(when, where: str):
+    """``when = "flag"`` or ``"not flag"``, the flag an assumption some component reacts to."""
+    if when is None:
+        return None
+    if not isinstance(when, str) or when.removeprefix("not ") not in ASSUMPTIONS:
+        raise ConfigError(f"{where}: 'when' names unknown assumption {when!r}")
+    return when
+
+
 def _connections(ctype) -> dict:
     """connection -> allowed target types (a tuple of names means: a hub or a rotor)."""
     conns = ctype.connections
@@ -330,9 +354,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                 raise ConfigError(f"parameter {pname!r} used for two different kinds")
             specs[pname] = spec
             params[role] = pname
-        when = table.get("when")
-        if when is not None and when not in ASSUMPTIONS:
-            raise ConfigError(f"component {cname}: 'when' names unknown assumption {when!r}")
+        when = _check_when(table.get("when"), f"component {cname}")
         components[cname] = ComponentDecl(cname, ctype_name, params, when, options)
 
     # the assumptions a configuration has are those of its component types
@@ -357,16 +379,22 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     inputs = {}
     for iname, table in _expect_table(data.get("inputs", {}), "[inputs]").items():
         check_identifier(iname, "input name")
-        table = _expect_table(table, f"[inputs.{iname}]")
-        _no_unknown(table, {"kind", "component", "when"}, f"[inputs.{iname}]")
-        comp = components.get(table.get("component"))
-        if comp is None:
-            raise ConfigError(f"input {iname}: unknown component {table.get('component')!r}")
-        kinds = COMPONENT_TYPES[comp.type].input_kinds
-        if table.get("kind") not in kinds:
-            raise ConfigError(f"input {iname}: component {comp.name} takes "
-                              f"{', '.join(kinds) or 'no input'}, not {table.get('kind')!r}")
-        inputs[iname] = dict(table)
+        alternatives = []
+        for entry in (table if isinstance(table, list) else [table]):
+            entry = _expect_table(entry, f"[inputs.{iname}]")
+            _no_unknown(entry, {"kind", "component", "when"}, f"[inputs.{iname}]")
+            comp = components.get(entry.get("component"))
+            if comp is None:
+                raise ConfigError(f"input {iname}: unknown component {entry.get('component')!r}")
+            kinds = COMPONENT_TYPES[comp.type].input_kinds
+            if entry.get("kind") not in kinds:
+                raise ConfigError(f"input {iname}: component {comp.name} takes "
+                                  f"{', '.join(kinds) or 'no input'}, not {entry.get('kind')!r}")
+            _check_when(entry.get("when"), f"input {iname}")
+            alternatives.append(dict(entry))
+        if len(alternatives) > 1 and any("when" not in a for a in alternatives):
+            raise ConfigError(f"input {iname}: every alternative needs a 'when'")
+        inputs[iname] = alternatives[0] if isinstance(table, dict) else alternatives
     if not inputs:
         raise ConfigError("configuration needs at least one input")
 
@@ -387,7 +415,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                               f"{', '.join(known)})")
         outputs[oname] = {"kind": kind, "component": offering[0]}
         if "when" in table:
-            outputs[oname]["when"] = table["when"]
+            outputs[oname]["when"] = _check_when(table["when"], f"output {oname}")
     if not outputs:
         raise ConfigError("configuration needs at least one output")
     if set(inputs) & set(outputs):

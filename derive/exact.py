@@ -221,6 +221,18 @@ def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
     out_rows = {name: row(out.expr) for name, out in system.outputs.items()}
     in_rows = {name: row(sum(c * pq for pq, c in inp.work.items()))
                for name, inp in system.inputs.items()}
+    # A prescribed acceleration u = q̈ drives a mode z through the inertial coupling: its
+    # generalized force on the mode is −M_qz = E_q(z)/s², E_q the reaction of the prescribed
+    # coordinate (E_q = −s² M_qz for a mode, which has Q = 0 and solves the field equations).
+    no_inputs = {inp.symbol: 0 for inp in system.inputs.values()}
+    for q, name in system.prescribed.items():
+        val = sp.expand(harmonic(eom.reactions[q].xreplace(no_inputs)).subs(s ** 2, s2) / s2)
+        if val.has(s):
+            raise ValueError("odd powers of s in a reaction (damping is not supported here)")
+        r = sp.Matrix([[sp.expand(val.coeff(z)) for z in z_syms]])
+        if sp.expand(val - (r * sp.Matrix(z_syms))[0]) != 0:
+            raise ValueError(f"reaction of {q} is not linear in the unknowns")
+        in_rows[name] = r
 
     # Modal kinetic energy: velocities replaced by the mode's amplitudes.
     dens_total, lumped = sp.Integer(0), sp.Integer(0)

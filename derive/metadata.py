@@ -15,10 +15,13 @@ def quantity_units(units: dict) -> dict:
     """Unit names of the quantities outputs and inputs carry, from a set's parameter units."""
     text = " ".join(units.values())
     if "lbf" in text:
-        return {"length": "in", "angle": "rad", "torque": "lbf*in", "force": "lbf", "time": "s"}
+        return {"length": "in", "angle": "rad", "torque": "lbf*in", "force": "lbf", "time": "s",
+                "angular acceleration": "rad/s^2"}
     if "kg" in text or "Pa" in text or " m" in f" {text}" or "N" in text:
-        return {"length": "m", "angle": "rad", "torque": "N*m", "force": "N", "time": "s"}
-    return {"length": "1", "angle": "rad", "torque": "1", "force": "1", "time": "1"}
+        return {"length": "m", "angle": "rad", "torque": "N*m", "force": "N", "time": "s",
+                "angular acceleration": "rad/s^2"}
+    return {"length": "1", "angle": "rad", "torque": "1", "force": "1", "time": "1",
+                "angular acceleration": "1"}
 
 
 def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
@@ -45,7 +48,7 @@ def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
         "default_set": cfg.default_set,
         "groups": groups,
         "assumptions": dict(sorted(cfg.assumptions.items())),
-        "inputs": [{"name": n, "kind": i.kind, "component": cfg.inputs[n]["component"],
+        "inputs": [{"name": n, "kind": i.kind, "component": cfg.active_inputs[n]["component"],
                     "unit": i.unit} for n, i in system.inputs.items()],
         "outputs": [{"name": n, "kind": o.kind, "component": cfg.outputs[n]["component"],
                      "unit": o.unit} for n, o in system.outputs.items()],

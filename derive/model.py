@@ -112,6 +112,9 @@ def _derive(cfg: Configuration) -> Derivation:
     if cfg.scaling is not None:
         functions += _scaling_functions(cfg, names)
     layout = fem_layout(system, names)
+    layout["prescribed"] = [{"coordinate": system.coords.index(q),
+                             "input": list(system.inputs).index(name)}
+                            for q, name in system.prescribed.items()]
     meta = metadata(cfg, system, names, ex, methods, layout,
                     unavailable={"assumed_modes": assumed_modes_apply(system)} if am is None
                     else {})
@@ -133,6 +136,7 @@ def _exact_functions(system, ex, ex_c, P):
     kin_d = ex.kinetic_density.subs(zmap)
     kin_l = ex.kinetic_lumped.subs(zmap)
     rates = sp.Matrix([sp.diff(sol.wavenumber, lam) for sol in ex.fields.values()])
+    mass, G_rigid = _rigid_mode(system, ex)
     L = ("lam", [lam_c])
     sub = {lam: lam_c}
     out = [
@@ -167,14 +171,27 @@ def _exact_functions(system, ex, ex_c, P):
         FunctionSpec("frequency", "ω²(λ) from the reference field equation.",
                      [L, P], [("omega2", sp.Matrix([ex.omega_squared.subs(sub)]))]),
         FunctionSpec("rigid_mode", "2T of the rigid-body motion at unit rate, and the outputs "
-                     "and input-work rows in it.", [P],
-                     [("mass", sp.Matrix([ex.rigid_modal_mass])),
+                     "and input-work rows in it (a prescribed rigid motion: mass 1, driven by "
+                     "its acceleration alone).", [P],
+                     [("mass", sp.Matrix([mass])),
                       ("C", sp.Matrix([rigid_values(system, o.expr)
                                        for o in system.outputs.values()])),
-                      ("G", sp.Matrix([rigid_values(system, sum(c * q for q, c in i.work.items()))
-                                       for i in system.inputs.values()]))]),
+                      ("G", sp.Matrix(G_rigid))]),
     ]
     return out
+
+
+def _rigid_mode(system, ex):
+    """(2T, input rows) of the rigid-body mode. With a prescribed coordinate the rigid motion
+    *is* the prescribed one: its constraint q̈ = u has unit 'mass' and only u drives it."""
+    if not system.prescribed:
+        return ex.rigid_modal_mass, [rigid_values(system, sum(c * q for q, c in i.work.items()))
+                                     for i in system.inputs.values()]
+    rigid = [q for q in system.coords if system.rigid_rate[q]]
+    if len(rigid) != 1 or rigid[0] not in system.prescribed:
+        raise ValueError("a prescribed coordinate must be the only rigid coordinate")
+    return sp.Integer(1), [sp.Integer(int(i.prescribes is not None))
+                           for i in system.inputs.values()]
 
 
 def _scaling_functions(cfg, names):

@@ -15,7 +15,11 @@ Methods in Vibrations*, ch. 5), for each field:
 - a rigid coordinate q gives  E_q = Σᵢ∫(∂ℓᵢ/∂q − D_t ∂ℓᵢ/∂q̇) dx + (end-body and discrete
   terms) + Q_q. A free coordinate has its own equation E_q = 0; a coordinate attached to a field
   end (q ≡ f(end, t), so δq = δf(end)) adds E_q to that end's natural condition — this is how
-  the hub equation becomes the shaft's boundary condition at the hub.
+  the hub equation becomes the shaft's boundary condition at the hub;
+- a *prescribed* coordinate (its motion a given function of time, input u = q̈) is no unknown:
+  its equation E_q = 0 is replaced by the constraint q̈ − u = 0 (kept in the coordinate
+  equations so that every method reads q from its states), and E_q itself — the generalized
+  force the prescribed motion needs — is kept as ``reactions[q]``.
 
 Boundary quantities are written as functions of (end, t): ``w_xx(0, t)``, ``phi_x(L_s, t)``.
 """
@@ -89,6 +93,7 @@ class EquationsOfMotion:
     raw_coordinate_equations: dict   # every q -> E_q with the field integrals
     boundary_conditions: list        # [BoundaryCondition] (integrals eliminated)
     system: System
+    reactions: dict = None           # prescribed q -> E_q (integrals eliminated)
 
     def natural(self, end, field=None):
         field = field or self.system.beam.name
@@ -158,6 +163,10 @@ def hamilton(system: System) -> EquationsOfMotion:
         bc.expr = _eliminate_integrals(bc.expr, eom)
     eom.coordinate_equations = {q: _eliminate_integrals(raw[q], eom)
                                 for q in system.free_coords()}
+    eom.reactions = {}
+    for q, name in system.prescribed.items():
+        eom.reactions[q] = eom.coordinate_equations[q]
+        eom.coordinate_equations[q] = sp.diff(q, t, 2) - system.inputs[name].symbol
     return eom
 
 

@@ -76,3 +76,30 @@ def assemble(layout: dict, n: int, p, element, points):
     M += S.T @ Mp @ S
     K += S.T @ Kp @ S
     return M, K, S.T @ Gp.T, Cp @ S
+
+
+def prescribe(M, K, B, rules):
+    """The constrained form of M q̈ + K q = B u when coordinates are prescribed.
+
+    A prescribed coordinate q_p (input j is its acceleration, u_j = q̈_p) keeps its place in q
+    so outputs read it, but its own equation is replaced by q̈_p = u_j, and the others see it
+    as a known motion:
+
+        q̈_p = u_j,   M_ff q̈_f + K_ff q_f = B_f u − M_fp u_j − K_fp q_p
+
+    (M_fp: the inertial coupling, the base excitation of a prescribed attitude maneuver;
+    K_fp = 0 for a rigid rotation). ``rules``: [{"coordinate": p, "input": j}] of the derived
+    metadata (``fem.prescribed``). M stays symmetric (unit mass on q_p, no coupling)."""
+    if not rules:
+        return M, K, B
+    M, K, B = M.copy(), K.copy(), B.copy()
+    for rule in rules:
+        p, j = rule["coordinate"], rule["input"]
+        B[:, j] -= M[:, p]
+        B[p, :] = 0.0
+        B[p, j] = 1.0
+        M[p, :] = 0.0
+        M[:, p] = 0.0
+        M[p, p] = 1.0
+        K[p, :] = 0.0
+    return M, K, B

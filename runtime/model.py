@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 
 from . import loader, modes, response, simulation, zeros
+from .assembly import prescribe
 from .errors import ConfigError
 from .parameters import Parameters
 
@@ -267,6 +268,12 @@ class Model:
 
     def ritz(self, p):
         """(M, K, B, C) numpy arrays of the assumed-mode, FEM or lumped model at p."""
+        M, K, B, C = self._ritz_free(p)
+        M, K, B = prescribe(M, K, B, self.meta["fem"].get("prescribed", []))
+        return M, K, B, C
+
+    def _ritz_free(self, p):
+        """(M, K, B, C) of the energies before prescribed coordinates are imposed."""
         from .assembly import assemble
         if self.method in ("exact", "system_modes"):
             raise ConfigError(f"{self.method} has no M, K matrices")

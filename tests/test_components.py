@@ -11,7 +11,7 @@ from flexsym.runtime.errors import ConfigError
 
 @pytest.fixture(scope="module")
 def pma():
-    return flexsym.load("hub_beam", "exact", assumptions={"proof_mass": True})
+    return flexsym.load("hub_beam", "exact", assumptions={"pma": True})
 
 
 def test_proof_mass_adds_a_coordinate_an_input_and_an_output(pma):

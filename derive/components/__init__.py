@@ -47,8 +47,14 @@ def build_system(config) -> System:
     for iname, spec in config.active_inputs.items():
         comp = decls[spec["component"]]
         u = sp.Function(iname, real=True)(t)
-        system.inputs[iname] = COMPONENT_TYPES[comp.type].input(
-            system, spec["kind"], comp, config.assumptions, u)
+        inp = COMPONENT_TYPES[comp.type].input(system, spec["kind"], comp, config.assumptions, u)
+        system.inputs[iname] = inp
+        if inp.prescribes is not None:
+            q = system.aliases.get(inp.prescribes, inp.prescribes)
+            if q in system.prescribed or q in system.identified:
+                raise ValueError(f"input {iname}: coordinate {q.func.__name__} cannot be "
+                                 "prescribed (already prescribed, or a field end)")
+            system.prescribed[q] = iname
     for oname, spec in config.active_outputs.items():
         comp = decls[spec["component"]]
         out = COMPONENT_TYPES[comp.type].output(system, spec["kind"], comp, config.assumptions)

@@ -89,11 +89,16 @@ class Output:
 
 @dataclass
 class Input:
-    """δW = u · Σ coefficient · δ(point quantity): a generalized force and where it works."""
+    """δW = u · Σ coefficient · δ(point quantity): a generalized force and where it works.
+
+    ``prescribes``: a rigid coordinate q whose motion is given instead (u = q̈, the prescribed
+    acceleration; ``work`` is then empty): q leaves the unknowns and its own equation is
+    replaced by q̈ = u (every method; see :mod:`derive.variational`)."""
     kind: str
     symbol: sp.Expr               # u(t)
     work: dict                    # point quantity -> coefficient (δW / u)
     unit: str
+    prescribes: sp.Expr = None
 
 
 @dataclass
@@ -111,6 +116,7 @@ class System:
     identified: dict = dc_field(default_factory=dict)      # coordinate -> (Field, "root"|"tip")
     symbols: dict = dc_field(default_factory=dict)         # parameter name -> Symbol
     aliases: dict = dc_field(default_factory=dict)         # coordinate -> the one it moves with
+    prescribed: dict = dc_field(default_factory=dict)      # coordinate -> input name (q̈ = u)
 
     @property
     def beam(self) -> Field:

@@ -1,7 +1,7 @@
 """Uniform Euler–Bernoulli beam clamped to the rim of a rotating hub (seeds 000, 001)."""
 import sympy as sp
 
-from .base import Component, Field, Output, ParameterSpec, t, x
+from .base import Component, Field, Input, Output, ParameterSpec, t, x
 
 
 def hub_frame(system):
@@ -33,6 +33,8 @@ class EulerBernoulliBeam(Component):
         "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs "
                                "(the rigid_link components; Sheth & Craig's lumped model)")}
     offers = {"tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement"}
+    input_kinds = {"force": "a transverse force at the tip, fixed in direction (a thruster): "
+                            "δW = u δy(L) = u ((R + L) δθ + δw(L))"}
 
     @classmethod
     def parameter_roles(cls, assumptions, options):
@@ -80,3 +82,14 @@ class EulerBernoulliBeam(Component):
             theta, offset = beam.frame
             return Output(kind, (offset + beam.length) * theta + beam.at("tip"), "length")
         return Output(kind, port["tip"], "length")
+
+    @classmethod
+    def input(cls, system, kind, decl, assumptions, symbol):
+        if kind != "force":
+            return super().input(system, kind, decl, assumptions, symbol)
+        port = system.ports.get(decl.name, {})
+        if "field" not in port:
+            raise ValueError(f"{decl.name}: a tip force needs the flexible beam")
+        beam = port["field"]
+        theta, offset = beam.frame
+        return Input(kind, symbol, {theta: offset + beam.length, beam.at("tip"): 1}, "force")

@@ -7,15 +7,27 @@ from .base import Component, Input, Output, ParameterSpec, rotation, t
 class Hub(Component):
     """T = ½ J θ̇²; the beams clamped to its rim ride the frame y = (R + x) θ.
 
-    R = 0 (assumption ``hub_radius = false``) clamps the beam on the axis and drops R."""
+    R = 0 (assumption ``hub_radius = false``) clamps the beam on the axis and drops R.
+
+    Input kind ``prescribed_acceleration``: the hub angle is a given function of time (an
+    attitude maneuver) instead of an unknown; the input is u = θ̈. The beam then sees base
+    excitation: its equations lose the hub's, and in every method θ̈ drives the inertial
+    coupling (−M_fθ θ̈ in a Ritz model, the clamped-root conditions W(0) = 0, W'(0) = 0 with
+    Y = W + (R + x)Θ, Θ = U/s², in the exact one). A configuration switches between the free
+    and the prescribed hub with ``when = "prescribed_hub"`` / ``"not prescribed_hub"``."""
     type_name = "hub"
     stage = 10
     roles = {"radius": ParameterSpec("length", "nonnegative", doc="hub (disk) radius R"),
              "inertia": ParameterSpec("inertia", doc="hub inertia J about its axis")}
     assumptions = {"hub_radius": (True, "beam root offset by the hub radius R (false: R = 0, "
-                                        "clamped on the axis)")}
+                                        "clamped on the axis)"),
+                   "prescribed_hub": (False, "the hub angle is a given function of time (input "
+                                             "kind prescribed_acceleration) instead of an "
+                                             "unknown driven by a torque")}
     offers = {"hub_angle": "θ(t), the hub rotation"}
-    input_kinds = {"torque": "a torque about the hub axis (δW = u δθ)"}
+    input_kinds = {"torque": "a torque about the hub axis (δW = u δθ)",
+                   "prescribed_acceleration": "the hub angle is prescribed: u = θ̈(t), the "
+                                              "maneuver's angular acceleration"}
 
     @classmethod
     def parameter_roles(cls, assumptions, options):
@@ -37,6 +49,9 @@ class Hub(Component):
 
     @classmethod
     def input(cls, system, kind, decl, assumptions, symbol):
-        if kind != "torque":
-            return super().input(system, kind, decl, assumptions, symbol)
-        return Input(kind, symbol, {system.coordinate_of[decl.name]: 1}, "torque")
+        theta = system.coordinate_of[decl.name]
+        if kind == "torque":
+            return Input(kind, symbol, {theta: 1}, "torque")
+        if kind == "prescribed_acceleration":
+            return Input(kind, symbol, {}, "angular acceleration", prescribes=theta)
+        return super().input(system, kind, decl, assumptions, symbol)

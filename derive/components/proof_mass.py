@@ -20,7 +20,7 @@ class ProofMass(Component):
     roles = {"mass": ParameterSpec("mass", doc="proof mass m"),
              "stiffness": ParameterSpec("translational stiffness", doc="suspension spring k")}
     connections = {"on": ("euler_bernoulli_beam",)}
-    assumptions = {"proof_mass": (False, "a proof-mass actuator (mass m on spring k, force u "
+    assumptions = {"pma": (False, "a proof-mass actuator (mass m on spring k, force u "
                                          "between mass and tip) at the beam tip")}
     offers = {"stroke": "v(t), proof-mass displacement relative to the tip",
               "proof_mass_position": "y(L, t) + v(t), inertial proof-mass displacement"}
