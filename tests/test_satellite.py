@@ -1,0 +1,108 @@
+"""satellite_pma (seed 002): the flexible satellite with a prescribed attitude maneuver.
+
+With the hub prescribed and the PMA removed the beam is clamped at the hub and carries the tip
+mass M; its eigenvalues are the roots of the frequency equation (seed 002 eq. 4)
+
+    1 + cos λ cosh λ + (M/ρAL) λ (cos λ sinh λ − sin λ cosh λ) = 0,
+
+solved here independently (brentq on the form divided by cosh λ), and the zeros of
+tip_force → tip are those of the numerator of eq. (15), sin λ cosh λ − sinh λ cos λ = 0 (the
+clamped–pinned beam): they do not depend on M.
+"""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import flexsym
+
+BEAM_MASS = 2700.0 * 5.985185185185185e-3 * 10.0     # ρAL of the `paper` set, 161.6 kg
+
+
+def frequency_equation_roots(mu, k):
+    """First k roots of (1 + cos λ cosh λ + μλ(cos λ sinh λ − sin λ cosh λ)) / cosh λ."""
+    def f(lam):
+        return (1.0 / np.cosh(lam) + np.cos(lam)
+                + mu * lam * (np.cos(lam) * np.tanh(lam) - np.sin(lam)))
+    grid = np.arange(0.05, 4.0 * k + 4.0, 0.01)
+    vals = f(grid)
+    idx = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0][:k]
+    return np.array([brentq(f, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15) for i in idx])
+
+
+def clamped_pinned_roots(k):
+    """Roots of sin λ cosh λ − sinh λ cos λ = 0, i.e. tan λ = tanh λ (λ > 0)."""
+    def f(lam):
+        return np.sin(lam) - np.tanh(lam) * np.cos(lam)
+    return np.array([brentq(f, (n + 0.25) * np.pi - 0.5, (n + 0.25) * np.pi + 0.5, xtol=1e-15,
+                            rtol=1e-15) for n in range(1, k + 1)])
+
+
+@pytest.fixture(scope="module")
+def clamped():
+    return flexsym.load("satellite_pma", "exact", assumptions={"pma": False})
+
+
+def run(*argv):
+    r = subprocess.run([sys.executable, "-m", "flexsym.runtime.cli", *argv], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def test_contract_names():
+    m = flexsym.load("satellite_pma")
+    assert m.assumptions["pma"] and m.assumptions["prescribed_hub"]
+    assert m.inputs == ["maneuver", "tip_force"] and m.outputs == ["tip", "theta", "pma_stroke"]
+    assert m.input_kind("maneuver") == "prescribed_acceleration"
+    assert {"E", "I", "rho", "A", "L", "M_tip", "m_pma", "k_pma", "J", "R"} <= set(
+        m.parameter_names)
+    free = flexsym.load("satellite_pma", assumptions={"prescribed_hub": False, "pma": False})
+    assert free.inputs == ["torque", "tip_force"] and free.outputs == ["tip", "theta"]
+
+
+def test_paper_set_has_the_inferred_beam():
+    p = flexsym.load("satellite_pma").resolve_parameters("paper")
+    assert p["rho"] * p["A"] * p["L"] == pytest.approx(161.6, rel=1e-12)
+    assert np.sqrt(p["E"] * p["I"] / (p["rho"] * p["A"] * p["L"] ** 4)) == pytest.approx(
+        0.7637, rel=1e-12)
+
+
+def test_eigenvalues_are_the_roots_of_the_frequency_equation(clamped):
+    rng = np.random.default_rng(2)
+    for mu in np.concatenate([[0.0, 10.0 / BEAM_MASS, 162.0 / BEAM_MASS],
+                              10 ** rng.uniform(-2, 1, 3)]):
+        got = clamped.eigenvalues(5, {"M_tip": mu * BEAM_MASS})
+        assert got == pytest.approx(frequency_equation_roots(mu, 5), rel=1e-9), mu
+
+
+def test_cli_eig_contract_with_a_random_mass_ratio():
+    M = float(np.random.default_rng(7).uniform(1.0, 300.0))
+    out = run("eig", "satellite_pma", "--assume", "pma=false", "-k", "5", "--json",
+              "--param", f"M_tip={M!r}")
+    assert out["lambda"] == pytest.approx(frequency_equation_roots(M / BEAM_MASS, 5), rel=1e-9)
+
+
+def test_tip_force_zeros_do_not_depend_on_the_tip_mass(clamped):
+    ref = clamped_pinned_roots(4)
+    for M in (0.0, 10.0, 162.0, 1234.5):
+        z = clamped.zeros("tip", 4, {"M_tip": M}, input="tip_force")
+        assert np.all(z.imag == 0)
+        assert z.real == pytest.approx(ref, rel=1e-9), M
+    out = run("zeros", "satellite_pma", "--assume", "pma=false", "--input", "tip_force",
+              "--output", "tip", "--param", "M_tip=77.7", "--json")
+    assert [re for re, _ in out["zeros"]] == pytest.approx(ref, rel=1e-9)
+
+
+def test_maneuver_is_the_base_acceleration(clamped):
+    """With θ̈ = a prescribed the hub angle is a/s² exactly, and at low frequency the beam
+    rides the rotation (tip → (R + L)·θ) — the quasi-static limit of base excitation."""
+    w = np.array([1e-3, 0.5, 7.0])
+    th = clamped.frequency_response(w, "theta", input="maneuver")
+    assert th == pytest.approx(-1.0 / w ** 2, rel=1e-12)
+    tip = clamped.frequency_response(w[:1], "tip", input="maneuver")
+    assert tip == pytest.approx(-10.0 / w[:1] ** 2, rel=1e-4)
+    assert np.all(clamped.frequency_response(w, "theta", input="tip_force") == 0)
