@@ -15,10 +15,15 @@ import flexsym
 # poles and zeros, where a relative error is meaningful
 CASES = [
     ("hub_beam", None, "appendix_a", [7.0, 90.0, 400.0]),
-    ("hub_beam", {"proof_mass": True}, "appendix_a", [7.0, 90.0, 400.0]),
+    ("hub_beam", {"pma": True}, "appendix_a", [7.0, 90.0, 400.0]),
     ("hub_beam", {"tip_mass": True}, "apparatus", [5.0, 60.0, 250.0]),
     ("rotor_shaft_hub_beam", None, "lab", [30.0, 100.0, 300.0]),
     ("rotor_shaft_hub_beam", {"rigid_beam": True}, "lab", [30.0, 100.0, 300.0]),
+    # the flexible satellite: prescribed attitude (input θ̈) or free hub, PMA on or off
+    ("satellite_pma", None, "paper", [1.0, 30.0, 8.0]),
+    ("satellite_pma", {"pma": False}, "paper", [1.0, 30.0, 8.0]),
+    ("satellite_pma", {"prescribed_hub": False}, "paper", [1.0, 30.0, 8.0]),
+    ("satellite_pma", {"prescribed_hub": False, "pma": False}, "heavy_tip", [0.5, 30.0, 8.0]),
 ]
 METHODS = {"fem": (40, 2e-6), "system_modes": (14, 5e-4), "assumed_modes": (12, 2e-3)}
 
@@ -40,10 +45,13 @@ def test_every_output_every_input_every_method(case):
             continue
         model = exact.sibling(method, n)
         for inp in exact.inputs:
-            for out in exact.outputs:
-                ref = exact.frequency_response(omega, out, p, input=inp)
+            refs = {out: exact.frequency_response(omega, out, p, input=inp)
+                    for out in exact.outputs}
+            for out, ref in refs.items():
                 got = model.frequency_response(omega, out, p, input=inp)
                 scale = np.max(np.abs(ref))
+                if scale == 0:   # structurally zero (a prescribed hub's angle under a force)
+                    scale = max(np.max(np.abs(r)) for r in refs.values())
                 assert scale > 0, (out, inp)
                 err = np.max(np.abs(got - ref)) / scale
                 assert err < tol, f"{exact.name} {method} {out}/{inp}: {err:.2e}"
@@ -61,7 +69,11 @@ def test_fem_converges_at_the_element_order_for_every_output(case):
     for inp in exact.inputs:
         for out in exact.outputs:
             ref = exact.frequency_response(w, out, p, input=inp)[0]
+            if ref == 0:         # structurally zero: nothing converges
+                continue
             errs = [abs(exact.sibling("fem", n).frequency_response(w, out, p, input=inp)[0] - ref)
                     for n in (4, 8)]
+            if errs[0] <= 1e-12 * abs(ref):   # exact at any mesh: a prescribed coordinate
+                continue
             rate = np.log2(errs[0] / errs[1])
             assert rate > expected, f"{exact.name} {out}/{inp}: rate {rate:.2f}"
