@@ -106,3 +106,39 @@ def test_maneuver_is_the_base_acceleration(clamped):
     tip = clamped.frequency_response(w[:1], "tip", input="maneuver")
     assert tip == pytest.approx(-10.0 / w[:1] ** 2, rel=1e-4)
     assert np.all(clamped.frequency_response(w, "theta", input="tip_force") == 0)
+
+
+# Seed 002, Table 1: ω [rad/s] of modes 2 and 3 (the legible rows; mode 1's row is lost in the
+# OCR) for five tip masses. The masses are not legible either: inverting the frequency
+# equation for μ = M/ρAL from each column's mode-2 and mode-3 entries separately gives
+# μ = 0, 0.0619, 0.2475, 0.4949, 1.0021 (the two modes agree to 1e-4), i.e. M = 0, 10, 40, 80,
+# 162 kg on the 161.6 kg beam — the paper's 10 and 162 kg and two round values between.
+TABLE1_MASSES = [0.0, 10.0, 40.0, 80.0, 162.0]
+TABLE1 = {2: [16.8277, 15.3369, 13.6454, 12.9167, 12.4090],
+          3: [47.1183, 43.4931, 40.5068, 39.4959, 38.8678]}
+
+
+def test_table1_tip_masses_inferred_from_two_modes():
+    c = 0.7637
+    for j, M in enumerate(TABLE1_MASSES[1:], start=1):
+        mus = [brentq(lambda mu: c * frequency_equation_roots(mu, 3)[mode - 1] ** 2
+                      - TABLE1[mode][j], 1e-6, 20.0) for mode in (2, 3)]
+        assert mus[0] == pytest.approx(mus[1], rel=2e-4)
+        assert np.mean(mus) * 161.6 == pytest.approx(M, abs=0.4)
+
+
+def test_table1_reproduced(clamped):
+    """The `paper` set (ρAL = 161.6 kg, √(EI/ρAL⁴) = 0.7637 rad/s) reproduces the ten legible
+    entries to 2.8e-5 relative; the least-squares pair (161.65 kg, 0.763702 rad/s) to within one
+    unit of the last printed digit. Not every entry to its printed digit: the M = 0 column
+    depends on √(EI/ρAL⁴) alone, its mode-2 entry needs that scale in [0.763692, 0.763697], its
+    mode-3 entry in [0.763700, 0.763702] — the print is self-consistent to ~1e-5 only."""
+    E, rho, L = 7.0e10, 2700.0, 10.0
+    mb, c = 161.65, 0.763702
+    fitted = {"A": mb / (rho * L), "I": c ** 2 * (mb / L) * L ** 4 / E}
+    for j, M in enumerate(TABLE1_MASSES):
+        w = clamped.natural_frequencies(3, {"M_tip": M})
+        wf = clamped.natural_frequencies(3, {"M_tip": M, **fitted})
+        for mode, row in TABLE1.items():
+            assert w[mode - 1] == pytest.approx(row[j], rel=3e-5), (M, mode)
+            assert abs(wf[mode - 1] - row[j]) < 1e-4, (M, mode)
