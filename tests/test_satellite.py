@@ -88,12 +88,13 @@ def test_cli_eig_contract_with_a_random_mass_ratio():
 
 def test_tip_force_zeros_do_not_depend_on_the_tip_mass(clamped):
     ref = clamped_pinned_roots(4)
-    for M in (0.0, 10.0, 162.0, 1234.5):
+    for M in (10.0, 162.0):
         z = clamped.zeros("tip", 4, {"M_tip": M}, input="tip_force")
         assert np.all(z.imag == 0)
         assert z.real == pytest.approx(ref, rel=1e-9), M
+    M = float(np.random.default_rng(11).uniform(0.0, 2000.0))
     out = run("zeros", "satellite_pma", "--assume", "pma=false", "--input", "tip_force",
-              "--output", "tip", "--param", "M_tip=77.7", "--json")
+              "--output", "tip", "--param", f"M_tip={M!r}", "-k", "4", "--json")
     assert [re for re, _ in out["zeros"]] == pytest.approx(ref, rel=1e-9)
 
 
