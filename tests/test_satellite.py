@@ -143,3 +143,23 @@ def test_table1_reproduced(clamped):
         for mode, row in TABLE1.items():
             assert w[mode - 1] == pytest.approx(row[j], rel=3e-5), (M, mode)
             assert abs(wf[mode - 1] - row[j]) < 1e-4, (M, mode)
+
+
+@pytest.mark.slow
+def test_pole_zero_maps_of_figures_2_and_3(clamped, tmp_path):
+    """Figs. 2–3: tip_force → tip for M = 10 and 162 kg; poles iω(λ) of the frequency
+    equation, zeros the clamped–pinned ones for both masses; the PNG is written."""
+    from flexsym.runtime import pole_zero
+    c = np.sqrt(clamped.function("frequency")(1.0, clamped.params()).full().item())
+    maps = {}
+    for M in (10.0, 162.0):
+        poles, zeros = pole_zero.pole_zero(clamped, "tip", "tip_force", 3, {"M_tip": M})
+        up = poles[poles.imag > 0]
+        assert up.imag == pytest.approx(c * frequency_equation_roots(M / BEAM_MASS, 3) ** 2,
+                                        rel=1e-9)
+        assert zeros[zeros.imag > 0].imag == pytest.approx(c * clamped_pinned_roots(3) ** 2,
+                                                           rel=1e-9)
+        maps[f"M = {M:g} kg"] = (poles, zeros)
+    path = tmp_path / "pz.png"
+    pole_zero.plot(path, maps)
+    assert path.stat().st_size > 10_000
