@@ -50,8 +50,9 @@ def test_every_output_every_input_every_method(case):
             for out, ref in refs.items():
                 got = model.frequency_response(omega, out, p, input=inp)
                 scale = np.max(np.abs(ref))
-                if scale == 0:   # structurally zero (a prescribed hub's angle under a force)
-                    scale = max(np.max(np.abs(r)) for r in refs.values())
+                largest = max(np.max(np.abs(r)) for r in refs.values())
+                if scale <= 1e-12 * largest:   # structurally zero (a prescribed hub's angle
+                    scale = largest            # under a force): zero to rounding everywhere
                 assert scale > 0, (out, inp)
                 err = np.max(np.abs(got - ref)) / scale
                 assert err < tol, f"{exact.name} {method} {out}/{inp}: {err:.2e}"
@@ -69,7 +70,9 @@ def test_fem_converges_at_the_element_order_for_every_output(case):
     for inp in exact.inputs:
         for out in exact.outputs:
             ref = exact.frequency_response(w, out, p, input=inp)[0]
-            if ref == 0:         # structurally zero: nothing converges
+            largest = max(abs(exact.frequency_response(w, o, p, input=inp)[0])
+                          for o in exact.outputs)
+            if abs(ref) <= 1e-12 * largest:   # structurally zero: nothing converges
                 continue
             errs = [abs(exact.sibling("fem", n).frequency_response(w, out, p, input=inp)[0] - ref)
                     for n in (4, 8)]

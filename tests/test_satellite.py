@@ -56,12 +56,14 @@ def run(*argv):
 def test_contract_names():
     m = flexsym.load("satellite_pma")
     assert m.assumptions["pma"] and m.assumptions["prescribed_hub"]
-    assert m.inputs == ["maneuver", "tip_force"] and m.outputs == ["tip", "theta", "pma_stroke"]
+    assert m.inputs == ["maneuver", "tip_force"]
+    assert m.outputs == ["tip", "theta", "pma_stroke", "tip_deflection"]
     assert m.input_kind("maneuver") == "prescribed_acceleration"
     assert {"E", "I", "rho", "A", "L", "M_tip", "m_pma", "k_pma", "J", "R"} <= set(
         m.parameter_names)
     free = flexsym.load("satellite_pma", assumptions={"prescribed_hub": False, "pma": False})
-    assert free.inputs == ["torque", "tip_force"] and free.outputs == ["tip", "theta"]
+    assert free.inputs == ["torque", "tip_force"]
+    assert free.outputs == ["tip", "theta", "tip_deflection"]
 
 
 def test_paper_set_has_the_inferred_beam():

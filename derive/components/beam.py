@@ -32,7 +32,8 @@ class EulerBernoulliBeam(Component):
         "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
         "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs "
                                "(the rigid_link components; Sheth & Craig's lumped model)")}
-    offers = {"tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement"}
+    offers = {"tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
+              "tip_deflection": "w(L, t), elastic tip deflection in the hub frame"}
     input_kinds = {"force": "a transverse force at the tip, fixed in direction (a thruster): "
                             "δW = u δy(L) = u ((R + L) δθ + δw(L))"}
 
@@ -72,6 +73,11 @@ class EulerBernoulliBeam(Component):
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
+        if kind == "tip_deflection":
+            port = system.ports.get(decl.name, {})
+            if "field" not in port:
+                raise ValueError(f"{decl.name}: a rigid or lumped beam has no deflection")
+            return Output(kind, port["field"].at("tip"), "length")
         if kind != "tip_position":
             return super().output(system, kind, decl, assumptions)
         port = system.ports.get(decl.name) or system.ports.get("link_end")

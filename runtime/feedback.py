@@ -1,0 +1,54 @@
+"""Rate (velocity) feedback between any output and any input of a truncated model.
+
+Seed 002's PMA law u = −K ẏ(L) generalised: u_j = −K dy_i/dt + (external inputs). On a model
+ẋ = A x + B u, y = C x with no velocity feedthrough (C B = 0: outputs read positions only),
+ẏ_i = C_i A x, so the closed loop is
+
+    ẋ = (A − K b_j C_i A) x + B u_ext
+
+(several outputs: K C_i → Σ Kᵢ Cᵢ, e.g. a proof-mass actuator's own stroke-rate loop, an
+active dashpot, added to the tip-velocity loop).
+
+Gain on one mode (seed 002 eqs. 20–21, derived): for the unit-modal-mass mode k of the system
+modes, q̈ + 2ζ_s ωq̇ + ω²q = b u, y_i = c q with b = G_j z_k, c = C_i z_k; u = −K c q̇ gives the
+damping ratio ζ_s + K b c/(2ω), so a design damping ζ_d needs
+
+    K = 2 ω (ζ_d − ζ_s) / (b c).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ConfigError
+
+
+def closed_loop(A, B, C, input_index, gains: dict):
+    """A of the loop u_j = −Σᵢ Kᵢ ẏᵢ (``gains``: output index -> K; other inputs external)."""
+    b = B[:, input_index]
+    row = np.zeros(A.shape[0])
+    for i, K in gains.items():
+        if abs(C[i] @ b) > 1e-12 * (np.abs(C[i]).max() * np.abs(b).max()):
+            raise ConfigError("rate feedback needs an output without velocity feedthrough "
+                              "(C B = 0)")
+        row += K * C[i]
+    return A - np.outer(b, row @ A)
+
+
+def modal_gain(model, input, output, zeta_design, zeta_structural=0.0, mode=1, params=None):
+    """K = 2ω(ζ_d − ζ_s)/(b c) on flexible mode ``mode`` (1: the fundamental)."""
+    modes = model.sibling("system_modes", max(mode, 1)).mode_shapes(max(mode, 1), params)
+    flexible = [m for m in modes if m.omega > 0]
+    md = flexible[mode - 1]
+    bc = md.inputs[input] * md.outputs[output]
+    if bc == 0:
+        raise ConfigError(f"mode {mode}: {output} does not see {input} (b c = 0)")
+    return 2.0 * md.omega * (zeta_design - zeta_structural) / bc, md.omega
+
+
+def damping_ratios(A):
+    """(ω, ζ) of the oscillatory eigenvalues of A (upper half plane), sorted by ω."""
+    ev = np.linalg.eigvals(A)
+    ev = ev[ev.imag > 1e-9]
+    w = np.abs(ev)
+    order = np.argsort(w)
+    return w[order], -ev.real[order] / w[order]
