@@ -39,7 +39,8 @@ RESERVED = {
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
 TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
-            "parameter_sets", "default_set", "methods", "dimensionless", "report", "reference"}
+            "parameter_sets", "default_set", "methods", "dimensionless", "report", "reference",
+            "maneuvers"}
 ASSUMPTIONS = all_assumptions()
 METHOD_KEYS = {
     "exact": {"lambda_max"},
@@ -94,6 +95,7 @@ class Configuration:
     scaling: object = None      # dimensionless groups (derive.scaling), when declared
     report: str | None = None   # the report family (runtime/report/), by source paper
     reference: str = ""         # published reference data (TOML text), shipped in generated/
+    maneuvers: dict = field(default_factory=dict)  # name -> [(t0, t1, value)] of an input
 
     def holds(self, when) -> bool:
         """A ``when`` condition: None (always), ``"flag"`` or ``"not flag"``."""
@@ -153,6 +155,7 @@ class Configuration:
             "outputs": dict(sorted(self.outputs.items())),
             "methods": {k: dict(sorted(v.items())) for k, v in sorted(self.methods.items())},
             "report": self.report,
+            "maneuvers": self.maneuvers,
             "reference": hashlib.sha256(self.reference.encode()).hexdigest()
             if self.reference else None,
         }
@@ -267,6 +270,35 @@ def _check_when(when, where: str):
     if not isinstance(when, str) or when.removeprefix("not ") not in ASSUMPTIONS:
         raise ConfigError(f"{where}: 'when' names unknown assumption {when!r}")
     return when
+
+
+def _maneuvers(table, inputs) -> dict:
+    """Named input profiles: ``[maneuvers.<name>] input = "...", segments = [[t0, t1, u], ...]``
+    (u held on t0 ≤ t < t1, zero elsewhere; segments in time order, not overlapping)."""
+    out = {}
+    for mname, entry in _expect_table(table, "[maneuvers]").items():
+        if not re.fullmatch(r"[A-Za-z0-9_]{1,32}", str(mname)):
+            raise ConfigError(f"bad maneuver name {mname!r}")
+        entry = _expect_table(entry, f"[maneuvers.{mname}]")
+        _no_unknown(entry, {"input", "segments", "note"}, f"[maneuvers.{mname}]")
+        if entry.get("input") not in inputs:
+            raise ConfigError(f"maneuver {mname}: input must name an input of the configuration")
+        segs, last = [], -math.inf
+        for seg in entry.get("segments", []):
+            if not (isinstance(seg, list) and len(seg) == 3 and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                    for v in seg)):
+                raise ConfigError(f"maneuver {mname}: a segment is [t_start, t_end, value]")
+            t0, t1, u = (float(v) for v in seg)
+            if not last <= t0 < t1:
+                raise ConfigError(f"maneuver {mname}: segments must be ordered, non-empty and "
+                                  "not overlap")
+            segs.append([t0, t1, u])
+            last = t1
+        if not segs:
+            raise ConfigError(f"maneuver {mname}: no segments")
+        out[str(mname)] = {"input": entry["input"], "segments": segs}
+    return out
 
 
 def _connections(ctype) -> dict:
@@ -475,11 +507,13 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     if report is not None and not (isinstance(report, str) and re.fullmatch(r"[a-z0-9_]{1,40}", report)):
         raise ConfigError("report must be a lower-case identifier")
     reference = _reference(data.get("reference"), source)
+    maneuvers = _maneuvers(data.get("maneuvers", {}), inputs)
     cfg = Configuration(name=name, description=str(data.get("description", "")), report=report,
                         reference=reference,
                         components=components, assumptions=assumptions, inputs=inputs,
                         outputs=outputs, parameter_sets=psets, default_set=default,
-                        methods=methods, source=source, param_specs=specs, scaling=scaling)
+                        methods=methods, source=source, param_specs=specs, scaling=scaling,
+                        maneuvers=maneuvers)
     for sname in psets:  # every set must be complete for the active components
         cfg.resolve_parameters(sname)
     return cfg

@@ -69,5 +69,6 @@ def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
         "fem": layout,
         "lambda_max": float(cfg.method_option("exact", "lambda_max", 200)),
         "report": cfg.report,
+        "maneuvers": cfg.maneuvers,
     }
     return meta

@@ -165,3 +165,51 @@ def test_pole_zero_maps_of_figures_2_and_3(clamped, tmp_path):
     path = tmp_path / "pz.png"
     pole_zero.plot(path, maps)
     assert path.stat().st_size > 10_000
+
+
+@pytest.fixture(scope="module")
+def pma_loop():
+    """The PMA velocity loop u = −K ẇ(L) (K for ζ = 0.05 on the beam fundamental, on top of
+    ζ_s = 0.002) plus the actuator's stroke-rate loop −c v̇ (c = 1 N·s/m)."""
+    from flexsym.runtime import feedback
+    on = flexsym.load("satellite_pma")
+    K, w = feedback.modal_gain(on, "tip_force", "tip_deflection", 0.05, 0.002, mode=2)
+    gains = {on.output_index("tip_deflection"): K, on.output_index("pma_stroke"): 1.0}
+    return on, K, w, gains
+
+
+def test_one_mode_gain_gives_the_design_damping(pma_loop):
+    """Eq. (21) derived: one system mode, u = −K ẏ(L) → ζ_s + K b c/(2ω) = ζ_d exactly; on the
+    40-element FEM (every mode, the PMA's too) the fundamental keeps ζ ≈ 0.05 and all is
+    stable; without the stroke loop the suspension mode goes unstable."""
+    from flexsym.runtime import feedback
+    on, K, w, gains = pma_loop
+    j = on.input_index("tip_force")
+    A, B, C, _ = on.sibling("system_modes", 2).state_space(zeta=0.002)
+    only_tip = {on.output_index("tip_deflection"): K}
+    wc, zc = feedback.damping_ratios(feedback.closed_loop(A, B, C, j, only_tip))
+    assert wc[1] == pytest.approx(w, rel=2e-3) and zc[1] == pytest.approx(0.05, rel=0.02)
+    A, B, C, _ = on.sibling("fem", 40).state_space(zeta=0.002)
+    wc, zc = feedback.damping_ratios(feedback.closed_loop(A, B, C, j, gains))
+    assert np.all(zc > 0) and zc[np.argmin(abs(wc - w))] == pytest.approx(0.05, abs=0.005)
+    _, zc = feedback.damping_ratios(feedback.closed_loop(A, B, C, j, only_tip))
+    assert zc[0] < 0 < np.min(zc[1:])
+
+
+def test_table2_maneuvers_rest_to_rest_and_residuals(pma_loop):
+    """Table 2's maneuvers end at rest turned by a·τ·(τ + coast) (θ read from the model: the
+    prescribed coordinate is exact in every method); residual tip deflection: maneuver 1 (4 s
+    pulses, 1.53 fundamental periods) leaves the most, and the PMA loop reduces it."""
+    from flexsym.runtime import feedback, maneuver
+    on, K, w, gains = pma_loop
+    A, B, C, _ = on.sibling("system_modes", 5).state_space(zeta=0.002)
+    Acl = feedback.closed_loop(A, B, C, on.input_index("tip_force"), gains)
+    res = {}
+    for name, angle in (("1", 0.0167 * 16), ("2", 0.0167 * 5.3 ** 2), ("3", 0.0167 * 2.5 * 7.5)):
+        u, t_end = maneuver.profile(on, name)
+        t, y = maneuver.respond(A, B, C, u, t_end, 0.01)
+        assert y[-1, on.output_index("theta")] == pytest.approx(angle, rel=1e-9)
+        res[name] = [maneuver.residual(on, name, a, B, C, "tip_deflection")[0]
+                     for a in (A, Acl)]
+    assert max(res, key=lambda k: res[k][0]) == "1"
+    assert res["1"][1] < 0.8 * res["1"][0]
