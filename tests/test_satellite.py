@@ -213,3 +213,28 @@ def test_table2_maneuvers_rest_to_rest_and_residuals(pma_loop):
                      for a in (A, Acl)]
     assert max(res, key=lambda k: res[k][0]) == "1"
     assert res["1"][1] < 0.8 * res["1"][0]
+
+
+def pma_frequency_equation_roots(M, m, k, c, k_roots):
+    """Roots of the clamped beam with a tip mass M and a proof mass m on a spring k at the tip:
+    the tip carries the dynamic mass M + m k/(k − m ω²), ω = c λ², so (multiplied by k − mω²
+    to clear the pole, divided by cosh λ)
+    (k − mω²)(1/cosh λ + cos λ) + (M(k − mω²) + m k)/ρAL · λ (cos λ tanh λ − sin λ) = 0."""
+    def f(lam):
+        d = k - m * (c * lam ** 2) ** 2
+        return (d * (1.0 / np.cosh(lam) + np.cos(lam))
+                + (M * d + m * k) / BEAM_MASS * lam * (np.cos(lam) * np.tanh(lam) - np.sin(lam)))
+    grid = np.arange(0.02, 4.0 * k_roots + 4.0, 0.002)
+    vals = f(grid)
+    idx = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0][:k_roots]
+    return np.array([brentq(f, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15) for i in idx])
+
+
+def test_pma_eigenvalues_against_the_dynamic_tip_mass():
+    m = flexsym.load("satellite_pma")
+    c = 0.7637
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        M, mp, kp = rng.uniform(0, 200), rng.uniform(0.5, 20), rng.uniform(0.2, 200)
+        got = m.eigenvalues(5, {"M_tip": M, "m_pma": mp, "k_pma": kp})
+        assert got == pytest.approx(pma_frequency_equation_roots(M, mp, kp, c, 5), rel=1e-9)
