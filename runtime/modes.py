@@ -114,3 +114,22 @@ def modal_state_space(model, p, zeta):
     B = np.vstack([np.zeros((m, len(model.inputs))), Bq])
     C = np.hstack([Cq, np.zeros((len(model.outputs), m))])
     return A, B, C, np.zeros((len(model.outputs), len(model.inputs)))
+
+
+def modal_form(model, k, p, normalise=None):
+    """The flexible modes as q̈ₙ + ωₙ²qₙ = Σⱼ fₙⱼ uⱼ, yᵢ = Σₙ cₙᵢ qₙ, in either normalisation.
+
+    ``normalise=None``: unit modal mass (system modes as they are: fₙⱼ = Gⱼzₙ, cₙᵢ = Cᵢzₙ);
+    ``normalise=<output>``: scaled so that output's modal value is 1 (seed 002: Yₙ(L) = 1 on
+    the tip deflection), φ' = φ/c, modal mass mₙ = 1/c², fₙⱼ = c·Gⱼzₙ. For a prescribed
+    acceleration fₙ = −Fₙ/Gₙ (the paper's −aₙ: inertial coupling over modal mass), for a tip
+    force fₙ = Yₙ(L)/Gₙ (bₙ). Returns [{omega, modal_mass, forcing, outputs}]."""
+    out = []
+    for md in mode_shapes(model, k, p):
+        if md.omega == 0.0:
+            continue
+        c = 1.0 if normalise is None else md.outputs[normalise]
+        out.append({"omega": md.omega, "modal_mass": 1.0 / c ** 2,
+                    "forcing": {i: g * c for i, g in md.inputs.items()},
+                    "outputs": {o: v / c for o, v in md.outputs.items()}})
+    return out

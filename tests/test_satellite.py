@@ -238,3 +238,27 @@ def test_pma_eigenvalues_against_the_dynamic_tip_mass():
         M, mp, kp = rng.uniform(0, 200), rng.uniform(0.5, 20), rng.uniform(0.2, 200)
         got = m.eigenvalues(5, {"M_tip": M, "m_pma": mp, "k_pma": kp})
         assert got == pytest.approx(pma_frequency_equation_roots(M, mp, kp, c, 5), rel=1e-9)
+
+
+def test_modal_coefficients_in_the_papers_normalisation():
+    """q̈ₙ + ωₙ²qₙ = −aₙθ̈ + bₙf with Yₙ(L) = 1 (eq. 13 derived): aₙ = Fₙ/Gₙ, bₙ = 1/Gₙ with
+    Fₙ = ρA∫xYₙdx + M L, Gₙ = ρA∫Yₙ²dx + M (R = 0), the shape of eq. (5):
+    Y ∝ sin λξ − sinh λξ + ψ(cosh λξ − cos λξ), ψ = (sin λ + sinh λ)/(cos λ + cosh λ)."""
+    from flexsym.runtime import modes
+    m = flexsym.load("satellite_pma", "system_modes", assumptions={"pma": False})
+    M, rhoA, L = 10.0, BEAM_MASS / 10.0, 10.0
+    xi, wts = np.polynomial.legendre.leggauss(80)
+    xi, wts = 0.5 * (xi + 1), 0.5 * wts
+    form = modes.modal_form(m, 3, m.params(), "tip_deflection")
+    for lam, row in zip(frequency_equation_roots(M / BEAM_MASS, 3), form):
+        psi = (np.sin(lam) + np.sinh(lam)) / (np.cos(lam) + np.cosh(lam))
+
+        def Y(z):
+            return (np.sin(lam * z) - np.sinh(lam * z)
+                    + psi * (np.cosh(lam * z) - np.cos(lam * z)))
+        y = Y(xi) / Y(1.0)
+        G = rhoA * L * wts @ y ** 2 + M
+        F = rhoA * L * wts @ (L * xi * y) + M * L
+        assert row["forcing"]["maneuver"] == pytest.approx(-F / G, rel=1e-8)
+        assert row["forcing"]["tip_force"] == pytest.approx(1.0 / G, rel=1e-8)
+        assert row["modal_mass"] == pytest.approx(G, rel=1e-8)
