@@ -52,3 +52,39 @@ def damping_ratios(A):
     w = np.abs(ev)
     order = np.argsort(w)
     return w[order], -ev.real[order] / w[order]
+
+
+def root_locus(A, B, C, input_index, gains: dict, scales):
+    """Closed-loop eigenvalues (upper half plane, sorted by |s|) for gains × each scale."""
+    out = []
+    for a in scales:
+        ev = np.linalg.eigvals(closed_loop(A, B, C, input_index,
+                                           {i: a * K for i, K in gains.items()}))
+        ev = ev[ev.imag > 1e-9]
+        out.append(ev[np.argsort(np.abs(ev))])
+    return out
+
+
+def plot_root_locus(path, loci, scales, title="Root locus", limit=None):
+    """PNG of the closed-loop poles as the gain scale grows (colour: scale)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 5))
+    n = min(len(ev) for ev in loci)
+    pts = np.array([ev[:n] for ev in loci])
+    for k in range(n):
+        if limit is None or abs(pts[0, k]) <= limit:
+            sc = ax.scatter(pts[:, k].real, pts[:, k].imag, c=scales, s=10, cmap="viridis")
+    ax.plot(pts[0].real, pts[0].imag, "kx", label="open loop")
+    fig.colorbar(sc, ax=ax, label="gain / design gain")
+    ax.axvline(0, color="k", lw=0.5)
+    if limit is not None:
+        ax.set_ylim(0, limit)
+    ax.set_xlabel("Real axis [1/s]")
+    ax.set_ylabel("Imaginary axis [rad/s]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)

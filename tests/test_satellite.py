@@ -194,6 +194,8 @@ def test_one_mode_gain_gives_the_design_damping(pma_loop):
     assert np.all(zc > 0) and zc[np.argmin(abs(wc - w))] == pytest.approx(0.05, abs=0.005)
     _, zc = feedback.damping_ratios(feedback.closed_loop(A, B, C, j, only_tip))
     assert zc[0] < 0 < np.min(zc[1:])
+    locus = feedback.root_locus(A, B, C, j, gains, [0.0, 1.0])
+    assert np.max(locus[1].real) < np.max(locus[0].real) < 0   # every mode more damped
 
 
 def test_table2_maneuvers_rest_to_rest_and_residuals(pma_loop):
