@@ -5,6 +5,7 @@
     flexsym zeros CONFIG --output hub|tip [...] [--json]
     flexsym modes CONFIG [...] [--json]
     flexsym pzmap CONFIG [--output tip] [--input NAME] [-k K] [--zeta Z] [--out FILE.png] [--json]
+    flexsym maneuver CONFIG NAME [--feedback INPUT --rate OUTPUT=K ...] [--design OUTPUT:ZETA:MODE]
     flexsym bode CONFIG [--output tip] [--wmin 1 --wmax 1e4] [--out FILE.png] [--json]
     flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
     flexsym report CONFIG [--out DIR]
@@ -68,12 +69,6 @@ def build_parser():
     z.add_argument("--output", default="tip", metavar="NAME",
                    help="an output name, or hub / tip (the hub-angle / tip-position output)")
     z.add_argument("-k", type=int, default=4)
-    pz = sub.add_parser("pzmap", help="pole-zero map of an exact transfer function (s-plane)")
-    _common(pz)
-    pz.add_argument("--output", default="tip", metavar="NAME")
-    pz.add_argument("-k", type=int, default=4)
-    pz.add_argument("--zeta", type=float, default=0.0, help="modal damping of the poles/zeros")
-    pz.add_argument("--out", default=None, help="PNG file")
     m = sub.add_parser("modes", help="system mode shapes (rigid mode first)")
     _common(m)
     m.add_argument("-k", type=int, default=4)
@@ -112,7 +107,7 @@ def _extensions():
     """CLI verbs that live in their own modules (controllers: tune, export-c, ...)."""
     import importlib
     import importlib.util
-    names = ["cli_control"]
+    names = ["cli_control", "cli_analysis"]
     return [importlib.import_module(f"{__package__}.{n}") for n in names
             if importlib.util.find_spec(f"{__package__}.{n}") is not None]
 
@@ -206,25 +201,6 @@ def cmd_zeros(args):
     else:
         for i, v in enumerate(z, 1):
             print(f"{i:>3}  lambda = {v.real:.8f} {v.imag:+.8f}i   |lambda| = {abs(v):.6f}")
-
-
-def cmd_pzmap(args):
-    from . import pole_zero
-    model, values, p = _model(args)
-    output = _output(model, args.output)
-    poles, zeros = pole_zero.pole_zero(model, output, args.input, args.k, p, args.zeta)
-    if args.out:
-        label = ", ".join(f"{k} = {values[k]:g}" for k in _overrides(args.param))
-        pole_zero.plot(args.out, {label or model.default_set: (poles, zeros)},
-                       f"{model.name}: {args.input or model.inputs[0]} -> {output}")
-    if args.json:
-        print(json.dumps({"config": model.name, "output": output,
-                          "poles": [[float(v.real), float(v.imag)] for v in poles],
-                          "zeros": [[float(v.real), float(v.imag)] for v in zeros]}))
-    elif not args.out:
-        for what, vals in (("pole", poles), ("zero", zeros)):
-            for v in vals[vals.imag >= 0]:
-                print(f"{what}  s = {v.real:.6f} {v.imag:+.6f}i")
 
 
 def cmd_modes(args):
@@ -387,7 +363,7 @@ def cmd_report(args):
     print(f"report written to {path}")
 
 
-COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "pzmap": cmd_pzmap, "modes": cmd_modes, "bode": cmd_bode,
+COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_bode,
             "sweep": cmd_sweep,
             "simulate": cmd_simulate, "generate": cmd_generate, "report": cmd_report}
 

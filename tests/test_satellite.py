@@ -90,7 +90,7 @@ def test_cli_eig_contract_with_a_random_mass_ratio():
 
 def test_tip_force_zeros_do_not_depend_on_the_tip_mass(clamped):
     ref = clamped_pinned_roots(4)
-    for M in (10.0, 162.0):
+    for M in (10.0,):     # 162 kg: test_pole_zero_maps_of_figures_2_and_3 (slow)
         z = clamped.zeros("tip", 4, {"M_tip": M}, input="tip_force")
         assert np.all(z.imag == 0)
         assert z.real == pytest.approx(ref, rel=1e-9), M
@@ -264,3 +264,14 @@ def test_modal_coefficients_in_the_papers_normalisation():
         assert row["forcing"]["maneuver"] == pytest.approx(-F / G, rel=1e-8)
         assert row["forcing"]["tip_force"] == pytest.approx(1.0 / G, rel=1e-8)
         assert row["modal_mass"] == pytest.approx(G, rel=1e-8)
+
+
+def test_cli_maneuver_with_the_pma_loop(pma_loop):
+    from flexsym.runtime import maneuver
+    on, K, w, gains = pma_loop
+    out = run("maneuver", "satellite_pma", "1", "--modes", "5", "--zeta", "0.002",
+              "--feedback", "tip_force", "--design", "tip_deflection:0.05:2",
+              "--rate", "pma_stroke=1", "--residual", "tip_deflection", "--json")
+    assert out["gains"]["tip_deflection"] == pytest.approx(K, rel=1e-9)
+    A, B, C, _ = on.sibling("system_modes", 5).state_space(zeta=0.002)
+    assert out["residual"] < 0.8 * maneuver.residual(on, "1", A, B, C, "tip_deflection")[0]

@@ -1,0 +1,104 @@
+"""CLI verbs of the analysis modules: ``pzmap`` (pole–zero map of an exact transfer function)
+and ``maneuver`` (a configuration's named input profile, open loop or under rate feedback).
+
+    flexsym pzmap CONFIG [--output tip] [--input NAME] [-k K] [--zeta Z] [--out FILE.png] [--json]
+    flexsym maneuver CONFIG NAME [--method system_modes] [--modes N] [--zeta Z]
+        [--feedback INPUT] [--rate OUTPUT=K ...] [--design OUTPUT:ZETA:MODE]
+        [--residual OUTPUT] [--after S] [--out FILE.png] [--json]
+
+``--design OUTPUT:ZETA:MODE`` adds the one-mode gain K = 2ω(ζ_d − ζ_s)/(b c) on flexible mode
+MODE for the rate of OUTPUT (ζ_s = --zeta); ``--rate`` adds fixed gains (u = −Σ K ẏ).
+"""
+from __future__ import annotations
+
+import json
+
+from .errors import ConfigError
+
+
+def register(sub, common):
+    pz = sub.add_parser("pzmap", help="pole-zero map of an exact transfer function (s-plane)")
+    common(pz)
+    pz.add_argument("--output", default="tip", metavar="NAME")
+    pz.add_argument("-k", type=int, default=4)
+    pz.add_argument("--zeta", type=float, default=0.0, help="modal damping of the poles/zeros")
+    pz.add_argument("--out", default=None, help="PNG file")
+    mv = sub.add_parser("maneuver", help="response to a named input profile of the configuration")
+    common(mv)
+    mv.add_argument("name", help="maneuver name ([maneuvers.<name>] of the configuration)")
+    mv.add_argument("--zeta", type=float, default=0.0)
+    mv.add_argument("--feedback", default=None, metavar="INPUT", help="input of the rate loop")
+    mv.add_argument("--rate", action="append", default=[], metavar="OUTPUT=K")
+    mv.add_argument("--design", default=None, metavar="OUTPUT:ZETA:MODE")
+    mv.add_argument("--residual", default=None, metavar="OUTPUT", help="default: first output")
+    mv.add_argument("--after", type=float, default=30.0, help="seconds after the maneuver")
+    mv.add_argument("--dt", type=float, default=0.01)
+    mv.add_argument("--out", default=None, help="PNG file")
+
+
+def cmd_pzmap(args):
+    from . import pole_zero
+    from .cli import _model, _output, _overrides
+    model, values, p = _model(args)
+    output = _output(model, args.output)
+    poles, zeros = pole_zero.pole_zero(model, output, args.input, args.k, p, args.zeta)
+    if args.out:
+        label = ", ".join(f"{k} = {values[k]:g}" for k in _overrides(args.param))
+        pole_zero.plot(args.out, {label or model.default_set: (poles, zeros)},
+                       f"{model.name}: {args.input or model.inputs[0]} -> {output}")
+    if args.json:
+        print(json.dumps({"config": model.name, "output": output,
+                          "poles": [[float(v.real), float(v.imag)] for v in poles],
+                          "zeros": [[float(v.real), float(v.imag)] for v in zeros]}))
+    elif not args.out:
+        for what, vals in (("pole", poles), ("zero", zeros)):
+            for v in vals[vals.imag >= 0]:
+                print(f"{what}  s = {v.real:.6f} {v.imag:+.6f}i")
+
+
+def cmd_maneuver(args):
+    from . import feedback, maneuver
+    from .cli import _model, _overrides
+    if args.method == "exact":
+        args.method = "system_modes"
+    model, values, p = _model(args)
+    gains = {}
+    for name, k in _overrides(args.rate).items():
+        gains[model.output_index(name)] = float(k)
+    if args.design:
+        try:
+            out, zeta_d, mode = args.design.split(":")
+            zeta_d, mode = float(zeta_d), int(mode)
+        except ValueError:
+            raise ConfigError("--design expects OUTPUT:ZETA:MODE") from None
+        K, _ = feedback.modal_gain(model, args.feedback, out, zeta_d, args.zeta, mode, p)
+        gains[model.output_index(out)] = gains.get(model.output_index(out), 0.0) + K
+    if gains and args.feedback is None:
+        raise ConfigError("--rate/--design need --feedback INPUT")
+    A, B, C, _ = model.state_space(p, args.zeta)
+    if gains:
+        A = feedback.closed_loop(A, B, C, model.input_index(args.feedback), gains)
+    output = args.residual or model.outputs[0]
+    amp, t, y = maneuver.residual(model, args.name, A, B, C, output, args.after, args.dt)
+    if args.out:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(t, y)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(f"{output} [{model.output_unit(output)}]")
+        ax.set_title(f"{model.name}: maneuver {args.name}")
+        ax.grid(True, alpha=0.3)
+        fig.savefig(args.out, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+    gains_named = {model.outputs[i]: K for i, K in gains.items()}
+    if args.json:
+        print(json.dumps({"config": model.name, "maneuver": args.name, "output": output,
+                          "residual": amp, "gains": gains_named, "feedback": args.feedback}))
+    else:
+        print(f"maneuver {args.name}: residual max |{output}| = {amp:.6g} "
+              f"{model.output_unit(output)} (gains {gains_named})")
+
+
+COMMANDS = {"pzmap": cmd_pzmap, "maneuver": cmd_maneuver}
