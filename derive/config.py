@@ -52,14 +52,15 @@ RESERVED = (
         # the generated module and CasADi
         "ca", "casadi", "np", "numpy", "CONFIG", "INPUT_HASH", "PARAMETERS", "OUTPUTS", "DIMS",
         "fem", "ode", "ritz_matrices", "state_space", "compiled_functions", "casadi_real",
-        "casadi_int", "p", "lam", "xi", "x", "t", "s", "I", "E_", "pi",
+        "casadi_int", "p", "lam", "xi", "x", "t", "s", "E_", "pi",
     })
 MAX_IDENTIFIER = 32
 MAX_CONFIG_BYTES = 1 << 20
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
 TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
-            "parameter_sets", "default_set", "methods", "dimensionless", "report", "reference"}
+            "parameter_sets", "default_set", "methods", "dimensionless", "report", "reference",
+            "maneuvers"}
 ASSUMPTIONS = all_assumptions()
 METHOD_KEYS = {
     "exact": {"lambda_max"},
@@ -140,15 +141,31 @@ class Configuration:
     scaling: object = None      # dimensionless groups (derive.scaling), when declared
     report: str | None = None   # the report family (runtime/report/), by source paper
     reference: str = ""         # published reference data (TOML text), shipped in generated/
+    maneuvers: dict = field(default_factory=dict)  # name -> [(t0, t1, value)] of an input
+
+    def holds(self, when) -> bool:
+        """A ``when`` condition: None (always), ``"flag"`` or ``"not flag"``."""
+        if when is None:
+            return True
+        negate, flag = when.startswith("not "), when.removeprefix("not ")
+        return self.assumptions.get(flag, False) != negate
 
     @property
     def active_components(self) -> list[ComponentDecl]:
-        return [c for c in self.components.values()
-                if c.when is None or self.assumptions.get(c.when, False)]
+        return [c for c in self.components.values() if self.holds(c.when)]
 
     def _active(self, table: dict) -> dict:
-        return {k: v for k, v in table.items()
-                if v.get("when") is None or self.assumptions.get(v["when"], False)}
+        """Entries whose ``when`` holds; an entry given as alternatives (a TOML array of
+        tables, each with its own ``when``) resolves to the one that holds."""
+        out = {}
+        for k, v in table.items():
+            alts = [a for a in (v if isinstance(v, list) else [v]) if self.holds(a.get("when"))]
+            if len(alts) > 1:
+                raise ConfigError(f"{k}: {len(alts)} alternatives hold at once "
+                                  f"(their 'when' conditions must exclude each other)")
+            if alts:
+                out[k] = alts[0]
+        return out
 
     @property
     def active_inputs(self) -> dict:
@@ -184,6 +201,7 @@ class Configuration:
             "outputs": dict(sorted(self.outputs.items())),
             "methods": {k: dict(sorted(v.items())) for k, v in sorted(self.methods.items())},
             "report": self.report,
+            "maneuvers": self.maneuvers,
             "reference": hashlib.sha256(self.reference.encode()).hexdigest()
             if self.reference else None,
         }
@@ -280,13 +298,43 @@ def _reference(rel, source: str) -> str:
     return text
 
 
-def _check_when(table: dict, assumptions: dict, where: str):
-    """``when`` must name one of the configuration's assumptions."""
-    when = table.get("when")
-    if when is not None and (not isinstance(when, str) or when not in assumptions):
+def _check_when(when, assumptions: dict, where: str):
+    """``when = "flag"`` or ``"not flag"``: a flag of this configuration's assumptions."""
+    if when is None:
+        return None
+    if not isinstance(when, str) or when.removeprefix("not ") not in assumptions:
         raise ConfigError(f"{where}: 'when' must name an assumption of this configuration "
-                          f"({', '.join(assumptions)})")
+                          f"({', '.join(assumptions)}), optionally as 'not <flag>'")
     return when
+
+
+def _maneuvers(table, inputs) -> dict:
+    """Named input profiles: ``[maneuvers.<name>] input = "...", segments = [[t0, t1, u], ...]``
+    (u held on t0 ≤ t < t1, zero elsewhere; segments in time order, not overlapping)."""
+    out = {}
+    for mname, entry in _expect_table(table, "[maneuvers]").items():
+        if not re.fullmatch(r"[A-Za-z0-9_]{1,32}", str(mname)):
+            raise ConfigError(f"bad maneuver name {mname!r}")
+        entry = _expect_table(entry, f"[maneuvers.{mname}]")
+        _no_unknown(entry, {"input", "segments", "note"}, f"[maneuvers.{mname}]")
+        if entry.get("input") not in inputs:
+            raise ConfigError(f"maneuver {mname}: input must name an input of the configuration")
+        segs, last = [], -math.inf
+        for seg in entry.get("segments", []):
+            if not (isinstance(seg, list) and len(seg) == 3 and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                    for v in seg)):
+                raise ConfigError(f"maneuver {mname}: a segment is [t_start, t_end, value]")
+            t0, t1, u = (float(v) for v in seg)
+            if not last <= t0 < t1:
+                raise ConfigError(f"maneuver {mname}: segments must be ordered, non-empty and "
+                                  "not overlap")
+            segs.append([t0, t1, u])
+            last = t1
+        if not segs:
+            raise ConfigError(f"maneuver {mname}: no segments")
+        out[str(mname)] = {"input": entry["input"], "segments": segs}
+    return out
 
 
 def _connections(ctype) -> dict:
@@ -380,9 +428,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                 raise ConfigError(f"parameter {pname!r} used for two different kinds")
             specs[pname] = spec
             params[role] = pname
-        when = table.get("when")
-        if when is not None and when not in ASSUMPTIONS:
-            raise ConfigError(f"component {cname}: 'when' names unknown assumption {when!r}")
+        when = _check_when(table.get("when"), ASSUMPTIONS, f"component {cname}")
         components[cname] = ComponentDecl(cname, ctype_name, params, when, options)
 
     # the assumptions a configuration has are those of its component types
@@ -407,17 +453,22 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     inputs = {}
     for iname, table in _expect_table(data.get("inputs", {}), "[inputs]").items():
         check_identifier(iname, "input name")
-        table = _expect_table(table, f"[inputs.{iname}]")
-        _no_unknown(table, {"kind", "component", "when"}, f"[inputs.{iname}]")
-        comp = components.get(table.get("component"))
-        if comp is None:
-            raise ConfigError(f"input {iname}: unknown component {table.get('component')!r}")
-        kinds = COMPONENT_TYPES[comp.type].input_kinds
-        if table.get("kind") not in kinds:
-            raise ConfigError(f"input {iname}: component {comp.name} takes "
-                              f"{', '.join(kinds) or 'no input'}, not {table.get('kind')!r}")
-        _check_when(table, assumptions, f"input {iname}")
-        inputs[iname] = dict(table)
+        alternatives = []
+        for entry in (table if isinstance(table, list) else [table]):
+            entry = _expect_table(entry, f"[inputs.{iname}]")
+            _no_unknown(entry, {"kind", "component", "when"}, f"[inputs.{iname}]")
+            comp = components.get(entry.get("component"))
+            if comp is None:
+                raise ConfigError(f"input {iname}: unknown component {entry.get('component')!r}")
+            kinds = COMPONENT_TYPES[comp.type].input_kinds
+            if entry.get("kind") not in kinds:
+                raise ConfigError(f"input {iname}: component {comp.name} takes "
+                                  f"{', '.join(kinds) or 'no input'}, not {entry.get('kind')!r}")
+            _check_when(entry.get("when"), assumptions, f"input {iname}")
+            alternatives.append(dict(entry))
+        if len(alternatives) > 1 and any("when" not in a for a in alternatives):
+            raise ConfigError(f"input {iname}: every alternative needs a 'when'")
+        inputs[iname] = alternatives[0] if isinstance(table, dict) else alternatives
     if not inputs:
         raise ConfigError("configuration needs at least one input")
 
@@ -438,7 +489,7 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                               f"{', '.join(known)})")
         outputs[oname] = {"kind": kind, "component": offering[0]}
         if "when" in table:
-            outputs[oname]["when"] = _check_when(table, assumptions, f"output {oname}")
+            outputs[oname]["when"] = _check_when(table["when"], assumptions, f"output {oname}")
     if not outputs:
         raise ConfigError("configuration needs at least one output")
     if set(inputs) & set(outputs):
@@ -506,11 +557,13 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     if report is not None and not (isinstance(report, str) and re.fullmatch(r"[a-z0-9_]{1,40}", report)):
         raise ConfigError("report must be a lower-case identifier")
     reference = _reference(data.get("reference"), source)
+    maneuvers = _maneuvers(data.get("maneuvers", {}), inputs)
     cfg = Configuration(name=name, description=str(data.get("description", "")), report=report,
                         reference=reference,
                         components=components, assumptions=assumptions, inputs=inputs,
                         outputs=outputs, parameter_sets=psets, default_set=default,
-                        methods=methods, source=source, param_specs=specs, scaling=scaling)
+                        methods=methods, source=source, param_specs=specs, scaling=scaling,
+                        maneuvers=maneuvers)
     for sname in psets:  # every set must be complete for the active components
         cfg.resolve_parameters(sname)
     return cfg

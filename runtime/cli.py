@@ -4,6 +4,8 @@
     flexsym eig CONFIG [--set NAME] [--param NAME=VALUE ...] [--method M] [--modes N] [-k K] [--json]
     flexsym zeros CONFIG --output hub|tip [...] [--json]
     flexsym modes CONFIG [...] [--json]
+    flexsym pzmap CONFIG [--output tip] [--input NAME] [-k K] [--zeta Z] [--out FILE.png] [--json]
+    flexsym maneuver CONFIG NAME [--feedback INPUT --rate OUTPUT=K ...] [--design OUTPUT:ZETA:MODE]
     flexsym bode CONFIG [--output tip] [--wmin 1 --wmax 1e4] [--out FILE.png] [--json]
     flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
     flexsym report CONFIG [--out DIR]
@@ -114,7 +116,7 @@ def _extensions():
     """CLI verbs that live in their own modules (controllers: tune, export-c, ...)."""
     import importlib
     import importlib.util
-    names = ["control.cli"]
+    names = ["control.cli", "cli_analysis"]
     return [importlib.import_module(f"{__package__}.{n}") for n in names
             if importlib.util.find_spec(f"{__package__}.{n}") is not None]
 

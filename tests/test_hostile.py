@@ -583,7 +583,7 @@ def _internal_names():
     return FIRST_NAMES + rest
 
 
-@pytest.mark.parametrize("name", ["xi", "lam", "p", "x", "t", "s", "ca", "np", "I"])
+@pytest.mark.parametrize("name", ["xi", "lam", "p", "x", "t", "s", "ca", "np"])
 def test_reserved_internal_names_rejected(name):
     import tomllib
     data = tomllib.loads((ROOT / "derive" / "configs" / "hub_beam.toml").read_text())

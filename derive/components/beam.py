@@ -1,7 +1,7 @@
 """Uniform Euler–Bernoulli beam clamped to the rim of a rotating hub (seeds 000, 001)."""
 import sympy as sp
 
-from .base import Component, Field, Output, ParameterSpec, t, x
+from .base import Component, Field, Input, Output, ParameterSpec, t, x
 
 
 def hub_frame(system):
@@ -32,7 +32,10 @@ class EulerBernoulliBeam(Component):
         "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
         "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs "
                                "(the rigid_link components; Sheth & Craig's lumped model)")}
-    offers = {"tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement"}
+    offers = {"tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
+              "tip_deflection": "w(L, t), elastic tip deflection in the hub frame"}
+    input_kinds = {"force": "a transverse force at the tip, fixed in direction (a thruster): "
+                            "δW = u δy(L) = u ((R + L) δθ + δw(L))"}
 
     @classmethod
     def parameter_roles(cls, assumptions, options):
@@ -70,6 +73,11 @@ class EulerBernoulliBeam(Component):
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
+        if kind == "tip_deflection":
+            port = system.ports.get(decl.name, {})
+            if "field" not in port:
+                raise ValueError(f"{decl.name}: a rigid or lumped beam has no deflection")
+            return Output(kind, port["field"].at("tip"), "length")
         if kind != "tip_position":
             return super().output(system, kind, decl, assumptions)
         port = system.ports.get(decl.name) or system.ports.get("link_end")
@@ -80,3 +88,14 @@ class EulerBernoulliBeam(Component):
             theta, offset = beam.frame
             return Output(kind, (offset + beam.length) * theta + beam.at("tip"), "length")
         return Output(kind, port["tip"], "length")
+
+    @classmethod
+    def input(cls, system, kind, decl, assumptions, symbol):
+        if kind != "force":
+            return super().input(system, kind, decl, assumptions, symbol)
+        port = system.ports.get(decl.name, {})
+        if "field" not in port:
+            raise ValueError(f"{decl.name}: a tip force needs the flexible beam")
+        beam = port["field"]
+        theta, offset = beam.frame
+        return Input(kind, symbol, {theta: offset + beam.length, beam.at("tip"): 1}, "force")
