@@ -11,7 +11,6 @@ import hashlib
 import importlib.util
 import json
 import os
-import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -20,6 +19,7 @@ import casadi as ca
 import sympy as sp
 
 from ..runtime.errors import ConfigError
+from ..runtime.files import write_files
 from . import TEMPLATE_DIR, function_block, render
 
 PACKAGE_ROOT = TEMPLATE_DIR.parent
@@ -147,24 +147,9 @@ def generate(cfg, progress=None) -> dict:
 def write_atomic(target: Path, files: dict) -> None:
     """Replace ``target`` (a folder flexsym owns: generated/<name>, a cache folder) by a
     directory holding exactly ``files``; never half-written, never replaces a file."""
-    if target.exists() and not target.is_dir():
-        raise ConfigError(f"{target} exists and is not a directory (refusing to replace it)")
+    target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
-    os.chmod(tmp, 0o755)
-    try:
-        for name, text in files.items():
-            (tmp / name).write_text(text)
-        old = None
-        if target.exists():
-            old = target.parent / f".{target.name}.old.{os.getpid()}"
-            os.replace(target, old)
-        os.replace(tmp, target)
-        if old is not None:
-            shutil.rmtree(old)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    write_files(target, files, force=True)
 
 
 def read_manifest(path: Path = MANIFEST) -> dict:
@@ -206,7 +191,6 @@ def generate_into(cfg, out_dir: Path | None = None, progress=None, force: bool =
     Into ``out_dir`` only the generator's own files are written, each atomically, with
     metadata.json last (readers take it as the mark of a complete folder); everything else
     there stays. ``force`` replaces ``out_dir`` as a whole. A file in the way is refused."""
-    from ..runtime.files import write_files
 
     if out_dir is not None and Path(out_dir).exists() and not Path(out_dir).is_dir():
         raise ConfigError(f"{out_dir} exists and is not a directory (refusing to replace it)")

@@ -1,32 +1,11 @@
-"""Parsing of the command-line values the controller verbs own: the common ``--assume`` and
-``--param`` lists (the same grammar as the main CLI's) and range-checked numbers."""
+"""Range-checked numbers of the controller verbs (``--assume``/``--param`` lists are parsed
+by the main CLI's :mod:`flexsym.runtime.cli_args`)."""
 from __future__ import annotations
 
 import math
 
+from ..cli_args import _assumptions as assumptions, _overrides as overrides  # noqa: F401
 from ..errors import ConfigError
-
-
-def overrides(items) -> dict:
-    """``["NAME=VALUE", ...]`` -> {NAME: "VALUE"} (values are validated by the model)."""
-    out = {}
-    for item in items:
-        if "=" not in item:
-            raise ConfigError(f"--param expects NAME=VALUE, got {item!r}")
-        k, v = item.split("=", 1)
-        out[k.strip()] = v.strip()
-    return out
-
-
-def assumptions(items) -> dict:
-    """``["FLAG=true|false", ...]`` -> {FLAG: bool}."""
-    out = {}
-    for item in items:
-        k, _, v = item.partition("=")
-        if v.lower() not in ("true", "false"):
-            raise ConfigError(f"--assume expects FLAG=true|false, got {item!r}")
-        out[k.strip()] = v.lower() == "true"
-    return out
 
 
 def number(v, option: str, low=None, strict=False, integer=False, allow_inf=False,

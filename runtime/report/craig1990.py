@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import flexsym  # noqa: E402
 
-from .tables import _g, _rate, _table  # noqa: E402
+from .tables import _g, _rate, _table, load_reference_matrices  # noqa: E402
 
 
 # -- formatting helpers -------------------------------------------------------------------------
@@ -140,30 +140,6 @@ def section_appendix_b(c: Context):
 
 
 # -- 3. Appendix C ----------------------------------------------------------------------------
-def _load_reference_c(folder):
-    ref = Path(folder) / "reference.toml"
-    if not ref.exists():
-        return None, "the configuration has no reference data — column skipped."
-    import tomllib
-    data = tomllib.loads(ref.read_text())
-
-    def full(rows, scale):
-        n = len(rows[0]) if len(rows[0]) >= len(rows) else len(rows)
-        n = max(n, len(rows))
-        A = np.zeros((n, n))
-        for i, r in enumerate(rows):
-            r = list(r)
-            vals = r[i:] if len(r) == n else r      # full row or upper-triangle part only
-            A[i, i:i + len(vals)] = vals
-        A = A + np.triu(A, 1).T
-        return A * float(scale)
-
-    M = full(data["M_upper_scaled"], data.get("M_scale", 1.0))
-    K = full(data["K_upper_scaled"], data.get("K_scale", 1.0))
-    return (M, K), (f"printed matrices from the configuration's reference data "
-                    f"(`{data.get('source', 'reference.toml')}`, value × scale).")
-
-
 def section_appendix_c(c: Context):
     import scipy.linalg as sla
     p = c.p
@@ -173,7 +149,7 @@ def section_appendix_c(c: Context):
     lam_f = fem.lam_from_omega(np.sqrt(np.clip(w2, 0, None)), p)
     ref, note = None, ""
     try:
-        ref, note = _load_reference_c(c.exact.folder)
+        ref, note = load_reference_matrices(c.exact.folder)
     except Exception as e:  # bad file: report and skip
         note = f"could not read the reference data: {e!r} — column skipped."
     w2r = lamr = None

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 
+from pathlib import Path
+
 import numpy as np
 
 
@@ -29,3 +31,29 @@ def _rate(ns, errs, last=3):
         return None
     x, y = np.log([o[0] for o in ok]), np.log([o[1] for o in ok])
     return float(np.polyfit(x, y, 1)[0])
+
+
+def load_reference_matrices(folder):
+    """Printed (M, K) from a configuration's reference data (upper triangles × scale), and a
+    note for the report; (None, note) when the configuration ships none."""
+    ref = Path(folder) / "reference.toml"
+    if not ref.exists():
+        return None, "the configuration has no reference data — column skipped."
+    import tomllib
+    data = tomllib.loads(ref.read_text())
+
+    def full(rows, scale):
+        n = len(rows[0]) if len(rows[0]) >= len(rows) else len(rows)
+        n = max(n, len(rows))
+        A = np.zeros((n, n))
+        for i, r in enumerate(rows):
+            r = list(r)
+            vals = r[i:] if len(r) == n else r      # full row or upper-triangle part only
+            A[i, i:i + len(vals)] = vals
+        A = A + np.triu(A, 1).T
+        return A * float(scale)
+
+    M = full(data["M_upper_scaled"], data.get("M_scale", 1.0))
+    K = full(data["K_upper_scaled"], data.get("K_scale", 1.0))
+    return (M, K), (f"printed matrices from the configuration's reference data "
+                    f"(`{data.get('source', 'reference.toml')}`, value × scale).")
