@@ -390,15 +390,39 @@ def load_config(name_or_path: str, assumptions: dict | None = None) -> Configura
 
 
 def parse_config(data: dict, source: str = "") -> Configuration:
+    """A :class:`Configuration` from TOML data; every key checked (one-line ConfigError)."""
     _no_unknown(data, TOP_KEYS, "configuration")
     for key in ("name", "components", "parameter_sets"):
         if key not in data:
             raise ConfigError(f"configuration is missing {key!r}")
     name = check_identifier(data["name"], "configuration name")
+    components, specs = _parse_components(data["components"])
+    assumptions = _parse_assumptions(data, components)
+    inputs = _parse_inputs(data, components, assumptions)
+    outputs = _parse_outputs(data, components, assumptions, inputs)
+    methods = _parse_methods(data)
+    scaling, psets, default = _parse_sets(data, components, specs)
+    report = data.get("report")
+    if report is not None and not (isinstance(report, str) and re.fullmatch(r"[a-z0-9_]{1,40}", report)):
+        raise ConfigError("report must be a lower-case identifier")
+    reference = _reference(data.get("reference"), source)
+    maneuvers = _maneuvers(data.get("maneuvers", {}), inputs)
+    cfg = Configuration(name=name, description=str(data.get("description", "")), report=report,
+                        reference=reference,
+                        components=components, assumptions=assumptions, inputs=inputs,
+                        outputs=outputs, parameter_sets=psets, default_set=default,
+                        methods=methods, source=source, param_specs=specs, scaling=scaling,
+                        maneuvers=maneuvers)
+    for sname in psets:  # every set must be complete for the active components
+        cfg.resolve_parameters(sname)
+    return cfg
 
+
+def _parse_components(table_all):
+    """[components.<name>]: type, parameter roles, options, connections, ``when``."""
     components = {}
     specs: dict[str, ParameterSpec] = {}
-    for cname, table in _expect_table(data["components"], "[components]").items():
+    for cname, table in _expect_table(table_all, "[components]").items():
         check_identifier(cname, "component name")
         table = _expect_table(table, f"[components.{cname}]")
         ctype_name = table.get("type")
@@ -431,6 +455,12 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         when = _check_when(table.get("when"), ASSUMPTIONS, f"component {cname}")
         components[cname] = ComponentDecl(cname, ctype_name, params, when, options)
 
+    return components, specs
+
+
+def _parse_assumptions(data, components):
+    """The assumptions a configuration has (those of its component types), and the
+    connections between components."""
     # the assumptions a configuration has are those of its component types
     own = {}
     for c in components.values():
@@ -450,6 +480,11 @@ def parse_config(data: dict, source: str = "") -> Configuration:
                 raise ConfigError(f"component {c.name}: {conn} must name a component of type "
                                   f"{' or '.join(allowed)}")
 
+    return assumptions
+
+
+def _parse_inputs(data, components, assumptions):
+    """[inputs.<name>]: a kind the component takes; alternatives by ``when``."""
     inputs = {}
     for iname, table in _expect_table(data.get("inputs", {}), "[inputs]").items():
         check_identifier(iname, "input name")
@@ -472,6 +507,11 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     if not inputs:
         raise ConfigError("configuration needs at least one input")
 
+    return inputs
+
+
+def _parse_outputs(data, components, assumptions, inputs):
+    """[outputs.<name>]: a kind exactly one component offers."""
     outputs = {}
     for oname, table in _expect_table(data.get("outputs", {}), "[outputs]").items():
         check_identifier(oname, "output name")
@@ -496,6 +536,11 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         raise ConfigError(f"name {sorted(set(inputs) & set(outputs))[0]!r} is both an input "
                           "and an output")
 
+    return outputs
+
+
+def _parse_methods(data):
+    """[methods.<method>]: sizes, range-checked."""
     methods = {}
     for mname, table in _expect_table(data.get("methods", {}), "[methods]").items():
         if mname not in METHOD_KEYS:
@@ -510,6 +555,12 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         raise ConfigError(f"[methods.assumed_modes] modes = {am['modes']} exceeds max_modes = "
                           f"{am.get('max_modes', DEFAULT_MAX_MODES)}")
 
+    return methods
+
+
+def _parse_sets(data, components, specs):
+    """[parameter_sets.<set>]: values checked by sign, units canonical (pint), or
+    dimensionless groups where the configuration declares them."""
     scaling = None
     if "dimensionless" in data:
         from .scaling import SCALINGS
@@ -553,17 +604,4 @@ def parse_config(data: dict, source: str = "") -> Configuration:
     if default not in psets:
         raise ConfigError(f"default_set {default!r} is not a parameter set")
 
-    report = data.get("report")
-    if report is not None and not (isinstance(report, str) and re.fullmatch(r"[a-z0-9_]{1,40}", report)):
-        raise ConfigError("report must be a lower-case identifier")
-    reference = _reference(data.get("reference"), source)
-    maneuvers = _maneuvers(data.get("maneuvers", {}), inputs)
-    cfg = Configuration(name=name, description=str(data.get("description", "")), report=report,
-                        reference=reference,
-                        components=components, assumptions=assumptions, inputs=inputs,
-                        outputs=outputs, parameter_sets=psets, default_set=default,
-                        methods=methods, source=source, param_specs=specs, scaling=scaling,
-                        maneuvers=maneuvers)
-    for sname in psets:  # every set must be complete for the active components
-        cfg.resolve_parameters(sname)
-    return cfg
+    return scaling, psets, default
