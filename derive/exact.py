@@ -91,76 +91,78 @@ def _coefficient_pair(field_eq, func):
     return top.derivative_count, a, b
 
 
-def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
+def _reference_frequency(eom):
+    """s²(λ): λ is the beam's eigenvalue (or, without a beam, the first field's wavenumber):
+    a Y + b s² Y = 0, Y = (λ/L)⁴ Y  →  s² = −a λ⁴/(b L⁴);
+    a F'' + b s² F = 0,  F'' = −(λ/L)² F    →  s² = a λ²/(b L²)."""
     system = eom.system
-    if not system.fields:
-        raise ValueError("no continuum left (rigid/lumped parts only): use lumped_model()")
-    # λ is the beam's eigenvalue (or, without a flexible beam, the first field's wavenumber):
-    #   a Y'''' + b s² Y = 0, Y'''' = (λ/L)⁴ Y  →  s² = −a λ⁴/(b L⁴);
-    #   a F'' + b s² F = 0,  F'' = −(λ/L)² F    →  s² = a λ²/(b L²).
-    beam = system.beam if system.has_beam else None
-    ref = beam or system.fields[0]
+    ref = system.beam if system.has_beam else system.fields[0]
     n_r, a_r, b_r = _coefficient_pair(eom.field_equations[ref.name], ref.func)
     if n_r == 4:
-        s2 = sp.simplify(-a_r * lam ** 4 / (b_r * ref.length ** 4))
-    else:
-        s2 = sp.simplify(a_r * lam ** 2 / (b_r * ref.length ** 2))
-    omega2 = -s2
-    U = [sp.Symbol(f"U_{name}") for name in system.inputs]
+        return ref, sp.simplify(-a_r * lam ** 4 / (b_r * ref.length ** 4))
+    return ref, sp.simplify(a_r * lam ** 2 / (b_r * ref.length ** 2))
 
-    solutions, z_syms, unknowns = {}, [], []
-    start = 0
-    for fld in system.fields:
-        n, a, b = _coefficient_pair(eom.field_equations[fld.name], fld.func)
-        if n != fld.order:
-            raise ValueError(f"field {fld.name}: unexpected order {n}")
-        if fld is ref:
-            wave = lam
-        elif n == 2:       # a F'' + b s² F = 0,  s² = −ω²  →  F'' = −(Λ/L)² F, (Λ/L)² = −b ω²/a
-            wave = sp.sqrt(sp.simplify(-b * omega2 / a)) * fld.length
-        else:
-            wave = sp.root(sp.simplify(-b * s2 / a), 4) * fld.length
-        funcs = scaled_basis(n, basis, wave)
-        coeffs = list(sp.symbols(f"{fld.name}_c1:{len(funcs) + 1}"))
-        frame = (fld.frame[1] + fld.length * xi) if fld.frame else sp.Integer(0)
-        rows = sp.Matrix([[sp.diff(f, xi, k) / fld.length ** k for f in funcs]
-                          for k in range(n)])
-        solutions[fld.name] = FieldSolution(fld.name, n, wave, coeffs, rows, frame,
-                                            (start, start + len(coeffs)))
-        start += len(coeffs)
-        z_syms += coeffs
-        unknowns += [str(c) for c in coeffs]
 
-    def _field_x(fname, k):
+class _Harmonic:
+    """f = F(x) eˢᵗ, q = Q eˢᵗ, u = U eˢᵗ: each field in its scaled basis, each free coordinate
+    an unknown amplitude, each coordinate attached to a field end that field's end value."""
+
+    def __init__(self, eom, basis):
+        self.system = system = eom.system
+        self.basis = basis
+        self.ref, self.s2 = _reference_frequency(eom)
+        omega2 = -self.s2
+        self.U = [sp.Symbol(f"U_{name}") for name in system.inputs]
+        self.solutions, self.z, self.unknowns = {}, [], []
+        start = 0
+        for fld in system.fields:
+            n, a, b = _coefficient_pair(eom.field_equations[fld.name], fld.func)
+            if n != fld.order:
+                raise ValueError(f"field {fld.name}: unexpected order {n}")
+            if fld is self.ref:
+                wave = lam
+            elif n == 2:   # a F'' + b s² F = 0, s² = −ω²  →  F'' = −(Λ/L)² F, (Λ/L)² = −b ω²/a
+                wave = sp.sqrt(sp.simplify(-b * omega2 / a)) * fld.length
+            else:
+                wave = sp.root(sp.simplify(-b * self.s2 / a), 4) * fld.length
+            funcs = scaled_basis(n, basis, wave)
+            coeffs = list(sp.symbols(f"{fld.name}_c1:{len(funcs) + 1}"))
+            frame = (fld.frame[1] + fld.length * xi) if fld.frame else sp.Integer(0)
+            rows = sp.Matrix([[sp.diff(f, xi, k) / fld.length ** k for f in funcs]
+                              for k in range(n)])
+            self.solutions[fld.name] = FieldSolution(fld.name, n, wave, coeffs, rows, frame,
+                                                     (start, start + len(coeffs)))
+            start += len(coeffs)
+            self.z += coeffs
+            self.unknowns += [str(c) for c in coeffs]
+        self.amplitude = {}
+        for q in system.coords:
+            if q not in system.identified:
+                Q = sp.Symbol(f"{q.func.__name__.capitalize()}")
+                self.amplitude[q] = Q
+                self.z.append(Q)
+                self.unknowns.append(str(Q))
+        for q, (fld, which) in system.identified.items():
+            self.amplitude[q] = self.field_value(fld.name, 0, fld.end(which))
+
+    def field_x(self, fname, k):
         """∂ᵏF/∂xᵏ of the *physical* field in x (W = Y − (R + x)Θ for the beam)."""
-        fld = system.field_named(fname)
-        sol = solutions[fname]
-        val = sum(c * sp.diff(f, xi, k) / fld.length ** k
-                  for c, f in zip(sol.coefficients, scaled_basis(sol.order, basis, sol.wavenumber)))
+        fld = self.system.field_named(fname)
+        sol = self.solutions[fname]
+        val = sum(c * sp.diff(f, xi, k) / fld.length ** k for c, f in
+                  zip(sol.coefficients, scaled_basis(sol.order, self.basis, sol.wavenumber)))
         val = val.subs(xi, x / fld.length)
         if fld.frame is not None:
             q, offset = fld.frame
-            val -= sp.diff(offset + x, x, k) * amplitude[q]
+            val -= sp.diff(offset + x, x, k) * self.amplitude[q]
         return val
 
-    def field_value(fname, k, at):
-        return _field_x(fname, k).subs(x, at)
+    def field_value(self, fname, k, at):
+        return self.field_x(fname, k).subs(x, at)
 
-    amplitude = {}
-    for q in system.coords:
-        if q in system.identified:
-            continue
-        Q = sp.Symbol(f"{q.func.__name__.capitalize()}")
-        amplitude[q] = Q
-        z_syms.append(Q)
-        unknowns.append(str(Q))
-    for q, (fld, which) in system.identified.items():
-        amplitude[q] = None  # filled below (needs the other amplitudes first)
-    for q, (fld, which) in system.identified.items():
-        amplitude[q] = field_value(fld.name, 0, fld.end(which))
-
-    def harmonic(expr):
+    def __call__(self, expr):
         """Time functions → harmonic amplitudes (∂ₜ → s), fields → their solutions."""
+        system, amplitude = self.system, self.amplitude
         reps = {}
         for d in expr.atoms(sp.Derivative):
             kt = sum(n for v, n in d.variable_count if v == t)
@@ -171,36 +173,39 @@ def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
             elif isinstance(base, sp.Function) and len(base.args) == 2 and base.args[1] == t:
                 fname, k = boundary_order(base)
                 if base.args[0] == x:      # the field itself, in the x-jet
-                    reps[d] = s ** kt * _field_x(fname, kx)
+                    reps[d] = s ** kt * self.field_x(fname, kx)
                 else:
-                    reps[d] = s ** kt * field_value(fname, k, base.args[0])
+                    reps[d] = s ** kt * self.field_value(fname, k, base.args[0])
         out = expr.xreplace(reps)
-        reps = {inp.symbol: Uj for inp, Uj in zip(system.inputs.values(), U)}
+        reps = {inp.symbol: Uj for inp, Uj in zip(system.inputs.values(), self.U)}
         reps.update({q: amplitude[q] for q in system.coords})
         for f in out.atoms(sp.Function):
             if len(f.args) == 2 and f.args[1] == t:
                 fname, k = boundary_order(f)
-                reps[f] = _field_x(fname, 0) if f.args[0] == x else field_value(fname, k, f.args[0])
+                reps[f] = (self.field_x(fname, 0) if f.args[0] == x
+                           else self.field_value(fname, k, f.args[0]))
         return out.xreplace(reps)
 
-    for fname, feq in eom.field_equations.items():
-        residual = sp.simplify(sp.expand(harmonic(feq).subs(s ** 2, s2)))
-        if residual != 0:
-            raise ValueError(f"basis does not solve the field equation of {fname}: {residual}")
+    def row(self, val, what):
+        """Coefficients in z of an expression linear in the unknowns."""
+        val = sp.expand(val)
+        r = sp.Matrix([[sp.expand(val.coeff(z)) for z in self.z]])
+        if sp.expand(val - (r * sp.Matrix(self.z))[0]) != 0:
+            raise ValueError(f"{what} is not linear in the unknowns")
+        return r
 
-    rows = [harmonic(bc.expr) for bc in eom.boundary_conditions]
-    rows += [harmonic(eq) for eq in eom.coordinate_equations.values()]
-    if len(rows) != len(z_syms):
-        raise ValueError(f"{len(rows)} conditions for {len(z_syms)} unknowns")
+
+def _boundary_matrix(h: _Harmonic, rows):
+    """M(λ), B(λ) from the harmonic rows (M z = B U); each row divided by (1 + λ)^degree."""
     M_rows, b_rows, degrees = [], [], []
     for r in rows:
-        r = sp.expand(r.subs(s ** 2, s2))
+        r = sp.expand(r.subs(s ** 2, h.s2))
         if r.has(s):
             raise ValueError("odd powers of s in a boundary row (damping is not supported here)")
-        coeffs = [r.coeff(z) for z in z_syms]
-        rest = sp.expand(r - sum(cf * z for cf, z in zip(coeffs, z_syms)))
-        b = [-rest.coeff(Uj) for Uj in U]
-        if sp.expand(rest + sum(bj * Uj for bj, Uj in zip(b, U))) != 0:
+        coeffs = [r.coeff(z) for z in h.z]
+        rest = sp.expand(r - sum(cf * z for cf, z in zip(coeffs, h.z)))
+        b = [-rest.coeff(Uj) for Uj in h.U]
+        if sp.expand(rest + sum(bj * Uj for bj, Uj in zip(b, h.U))) != 0:
             raise ValueError(f"boundary row is not linear in the unknowns: {r}")
         deg = max(_lambda_degree(e) for e in coeffs + b)
         scale = (1 + lam) ** deg
@@ -208,48 +213,56 @@ def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
         M_rows.append([sp.expand(cf) / scale for cf in coeffs])
         b_rows.append([sp.expand(bj) / scale for bj in b])
         degrees.append(deg)
-    matrix, rhs = sp.Matrix(M_rows), sp.Matrix(b_rows)
+    return sp.Matrix(M_rows), sp.Matrix(b_rows), degrees
 
-    def row(expr):
-        """Coefficients in z of a linear expression of point quantities (outputs, inputs)."""
-        val = sp.expand(harmonic(sp.sympify(expr)))
-        r = sp.Matrix([[val.coeff(z) for z in z_syms]])
-        if sp.expand(val - (r * sp.Matrix(z_syms))[0]) != 0:
-            raise ValueError(f"not linear in the point quantities: {expr}")
-        return r
 
-    out_rows = {name: row(out.expr) for name, out in system.outputs.items()}
-    in_rows = {name: row(sum(c * pq for pq, c in inp.work.items()))
-               for name, inp in system.inputs.items()}
-    # A prescribed acceleration u = q̈ drives a mode z through the inertial coupling: its
-    # generalized force on the mode is −M_qz = E_q(z)/s², E_q the reaction of the prescribed
-    # coordinate (E_q = −s² M_qz for a mode, which has Q = 0 and solves the field equations).
-    no_inputs = {inp.symbol: 0 for inp in system.inputs.values()}
-    for q, name in system.prescribed.items():
-        val = sp.expand(harmonic(eom.reactions[q].xreplace(no_inputs)).subs(s ** 2, s2) / s2)
-        if val.has(s):
-            raise ValueError("odd powers of s in a reaction (damping is not supported here)")
-        r = sp.Matrix([[sp.expand(val.coeff(z)) for z in z_syms]])
-        if sp.expand(val - (r * sp.Matrix(z_syms))[0]) != 0:
-            raise ValueError(f"reaction of {q} is not linear in the unknowns")
-        in_rows[name] = r
-
-    # Modal kinetic energy: velocities replaced by the mode's amplitudes.
+def _modal_kinetic(h: _Harmonic):
+    """2T of a mode: the density per unit ξ (all fields) and the point and rigid bodies, with
+    the velocities replaced by the mode's amplitudes."""
+    system = h.system
+    vel = {sp.diff(q, t): h.amplitude[q] for q in system.coords}
     dens_total, lumped = sp.Integer(0), sp.Integer(0)
-    vel = {}
-    for q in system.coords:
-        vel[sp.diff(q, t)] = amplitude[q]
     for fld in system.fields:
-        W = _field_x(fld.name, 0)
+        W = h.field_x(fld.name, 0)
         v = dict(vel)
         v.update({sp.diff(fld.func, x, t): sp.diff(W, x), sp.diff(fld.func, t): W})
         dens_total += fld.length * (2 * fld.density_T).xreplace(v).subs(x, fld.length * xi)
         lumped += 2 * fld.point_T["tip"].xreplace(v).subs(x, fld.length)
         lumped += 2 * fld.point_T["root"].xreplace(v).subs(x, 0)
     lumped += 2 * system.discrete_T.xreplace(vel)
-    rigid_mass = _rigid_modal_mass(system)
-    return ExactModel(matrix, rhs, out_rows, in_rows, unknowns, solutions, sp.expand(dens_total),
-                      sp.expand(lumped), omega2, rigid_mass, degrees)
+    return sp.expand(dens_total), sp.expand(lumped)
+
+
+def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
+    system = eom.system
+    if not system.fields:
+        raise ValueError("no continuum left (rigid/lumped parts only): use the lumped method")
+    h = _Harmonic(eom, basis)
+    for fname, feq in eom.field_equations.items():
+        residual = sp.simplify(sp.expand(h(feq).subs(s ** 2, h.s2)))
+        if residual != 0:
+            raise ValueError(f"basis does not solve the field equation of {fname}: {residual}")
+    rows = [h(bc.expr) for bc in eom.boundary_conditions]
+    rows += [h(eq) for eq in eom.coordinate_equations.values()]
+    if len(rows) != len(h.z):
+        raise ValueError(f"{len(rows)} conditions for {len(h.z)} unknowns")
+    matrix, rhs, degrees = _boundary_matrix(h, rows)
+    out_rows = {name: h.row(h(sp.sympify(out.expr)), f"output {name}")
+                for name, out in system.outputs.items()}
+    in_rows = {name: h.row(h(sp.sympify(sum(c * pq for pq, c in inp.work.items()))),
+                           f"input {name}") for name, inp in system.inputs.items()}
+    # A prescribed acceleration u = q̈ drives a mode z through the inertial coupling: its
+    # generalized force on the mode is −M_qz = E_q(z)/s², E_q the reaction of the prescribed
+    # coordinate (E_q = −s² M_qz for a mode, which has Q = 0 and solves the field equations).
+    no_inputs = {inp.symbol: 0 for inp in system.inputs.values()}
+    for q, name in system.prescribed.items():
+        val = sp.expand(h(eom.reactions[q].xreplace(no_inputs)).subs(s ** 2, h.s2) / h.s2)
+        if val.has(s):
+            raise ValueError("odd powers of s in a reaction (damping is not supported here)")
+        in_rows[name] = h.row(val, f"reaction of {q}")
+    density, lumped = _modal_kinetic(h)
+    return ExactModel(matrix, rhs, out_rows, in_rows, h.unknowns, h.solutions, density, lumped,
+                      -h.s2, _rigid_modal_mass(system), degrees)
 
 
 def characteristic_function(model: ExactModel, simplify=True) -> sp.Expr:
