@@ -15,13 +15,14 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 generate: $(STAMP)
-	$(BIN)/flexsym generate hub_beam rotor_shaft_hub_beam
+	$(BIN)/flexsym generate
 
 check: $(STAMP)
 	$(BIN)/flexsym generate --check
 
 demo: $(STAMP)
-	$(BIN)/flexsym generate hub_beam rotor_shaft_hub_beam
+	$(BIN)/flexsym generate
+	mkdir -p report
 	$(BIN)/flexsym report hub_beam --out report/hub_beam
 	$(BIN)/flexsym report rotor_shaft_hub_beam --out report/rotor_shaft_hub_beam
 	@echo "reports written to report/hub_beam/ and report/rotor_shaft_hub_beam/"
