@@ -516,7 +516,7 @@ def _parse_outputs(data, components, assumptions, inputs):
     for oname, table in _expect_table(data.get("outputs", {}), "[outputs]").items():
         check_identifier(oname, "output name")
         table = _expect_table(table, f"[outputs.{oname}]")
-        _no_unknown(table, {"kind", "component", "when"}, f"[outputs.{oname}]")
+        _no_unknown(table, {"kind", "component", "when", "at"}, f"[outputs.{oname}]")
         kind = table.get("kind")
         offering = [c.name for c in components.values()
                     if kind in COMPONENT_TYPES[c.type].offers
@@ -528,6 +528,11 @@ def _parse_outputs(data, components, assumptions, inputs):
                               f"component (name it with component = ...; kinds offered: "
                               f"{', '.join(known)})")
         outputs[oname] = {"kind": kind, "component": offering[0]}
+        if "at" in table:          # a sensor at x = at·L (a fraction of the field's length)
+            at = table["at"]
+            if isinstance(at, bool) or not isinstance(at, (int, float)) or not 0 < at < 1:
+                raise ConfigError(f"output {oname}: at must be a number in (0, 1) (x = at·L)")
+            outputs[oname]["at"] = float(at)
         if "when" in table:
             outputs[oname]["when"] = _check_when(table["when"], assumptions, f"output {oname}")
     if not outputs:

@@ -210,9 +210,9 @@ def assumed_modes(system: System, points: PointModel, n: int, quadrature: int = 
             S[i, system.coords.index(pq)] = 1
             continue
         k = len(pq.func.__name__.partition("_")[2])
-        end = 1.0 if pq.args[0] == L else 0.0
+        at = float(sp.nsimplify(pq.args[0] / L))     # ξ of the point (0, 1, or a sensor)
         for j in range(n):
-            val = float(cantilever_mode(roots[j], np.array([end]), k)[0])
+            val = float(cantilever_mode(roots[j], np.array([at]), k)[0])
             S[i, nc + j] = sp.Float(val, 17) * L ** (1 - k)
     beam_M = Md.applyfunc(integrate)
     M = beam_M + S.T * points.mass * S
@@ -278,8 +278,11 @@ def fem_layout(system: System, parameters: list) -> dict:
         else:
             name, _, xs = pq.func.__name__.partition("_")
             fld = system.field_named(name)
-            pqs.append({"field": name, "end": "root" if pq.args[0] == 0 else "tip",
-                        "k": len(xs)})
+            at = sp.nsimplify(pq.args[0] / fld.length)
+            if at in (0, 1):
+                pqs.append({"field": name, "end": "root" if at == 0 else "tip", "k": len(xs)})
+            else:
+                pqs.append({"field": name, "xi": float(at), "k": len(xs)})
             if len(xs) >= fld.end_quantities:
                 raise ValueError(f"{pq} is not a nodal quantity of {name}")
     return {"coordinates": coords, "fields": fields, "point_quantities": pqs}

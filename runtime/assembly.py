@@ -34,13 +34,37 @@ def numbering(layout: dict, n: int):
     return index, nxt
 
 
-def selection(layout: dict, index: dict, n: int, n_dof: int) -> np.ndarray:
-    """S: point quantities from the global DOFs."""
+def shape_values(node_dofs: int, zeta: float, h: float, k: int) -> np.ndarray:
+    """∂ᵏN/∂xᵏ of the element shape functions at ζ (Hermite cubics on (w, w') per node for a
+    beam, linear for a wave field), the same interpolation the element matrices use."""
+    z = zeta
+    if node_dofs == 2:
+        N = [(1 - 3 * z * z + 2 * z ** 3, h * (z - 2 * z * z + z ** 3), 3 * z * z - 2 * z ** 3,
+              h * (-z * z + z ** 3)),
+             (-6 * z + 6 * z * z, h * (1 - 4 * z + 3 * z * z), 6 * z - 6 * z * z,
+              h * (-2 * z + 3 * z * z))]
+    else:
+        N = [(1 - z, z), (-1.0, 1.0)]
+    return np.array(N[k]) / h ** k
+
+
+def selection(layout: dict, index: dict, n: int, n_dof: int, p=None) -> np.ndarray:
+    """S: point quantities from the global DOFs (end values are nodal; a sensor at x = ξL is
+    interpolated in its element)."""
     pqs = layout["point_quantities"]
     S = np.zeros((len(pqs), n_dof))
     for i, pq in enumerate(pqs):
         if "coordinate" in pq:
             S[i, pq["coordinate"]] = 1.0
+        elif "xi" in pq:
+            fld = next(f for f in layout["fields"] if f["name"] == pq["field"])
+            nd = fld["node_dofs"]
+            e = min(int(pq["xi"] * n), n - 1)
+            vals = shape_values(nd, pq["xi"] * n - e, float(p[fld["length"]]) / n, pq["k"])
+            dofs = [index[fld["name"], node, j] for node in (e, e + 1) for j in range(nd)]
+            for d, v in zip(dofs, vals):
+                if d is not None:
+                    S[i, d] += v
         else:
             dof = index[pq["field"], 0 if pq["end"] == "root" else n, pq["k"]]
             if dof is not None:
@@ -71,7 +95,7 @@ def assemble(layout: dict, n: int, p, element, points):
             dofs = np.array([local[i] for i in keep])
             M[np.ix_(dofs, dofs)] += Me[e][np.ix_(keep, keep)]
             K[np.ix_(dofs, dofs)] += Ke[e][np.ix_(keep, keep)]
-    S = selection(layout, index, n, n_dof)
+    S = selection(layout, index, n, n_dof, p)
     Mp, Kp, Gp, Cp = points
     M += S.T @ Mp @ S
     K += S.T @ Kp @ S

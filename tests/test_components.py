@@ -70,3 +70,45 @@ def test_header_names_every_index(tmp_path):
     r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", "-fsyntax-only", "-I",
                         str(folder), str(src)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+@pytest.fixture(scope="module")
+def sensor_beam(tmp_path_factory):
+    """hub_beam with two interior sensors: y at x = L/2 and w at x = 0.3 L."""
+    from flexsym.derive.config import CONFIG_DIR
+    src = (CONFIG_DIR / "hub_beam.toml").read_text()
+    src = src.replace('name = "hub_beam"', 'name = "sensor_beam"')
+    src = "\n".join(line for line in src.splitlines() if not line.startswith("reference ="))
+    src += ('\n[outputs.mid]\nkind = "position"\nat = 0.5\n'
+            '\n[outputs.w03]\nkind = "deflection"\nat = 0.3\n')
+    path = tmp_path_factory.mktemp("sensor") / "sensor_beam.toml"
+    path.write_text(src)
+    return flexsym.load(str(path))
+
+
+def test_interior_sensors_agree_across_methods(sensor_beam):
+    exact = sensor_beam
+    p = exact.params()
+    w = np.array([7.0, 90.0, 400.0])
+    for out in ("mid", "w03"):
+        ref = exact.frequency_response(w, out, p)
+        for method, n, tol in (("fem", 40, 2e-6), ("fem", 33, 5e-6), ("system_modes", 14, 5e-4),
+                               ("assumed_modes", 12, 2e-3)):
+            got = exact.sibling(method, n).frequency_response(w, out, p)
+            err = np.max(np.abs(got - ref)) / np.max(np.abs(ref))
+            assert err < tol, (out, method, n, err)
+    # in the rigid-body mode the midpoint moves by (R + L/2) per unit hub angle
+    rigid = exact.mode_shapes(1, p)[0]
+    P = exact.resolve_parameters()
+    assert rigid.outputs["mid"] / rigid.outputs["theta"] == pytest.approx(P["R"] + P["L"] / 2)
+    assert rigid.outputs["w03"] == pytest.approx(0.0, abs=1e-14)
+
+
+def test_interior_sensor_position_is_checked(tmp_path):
+    from flexsym.derive.config import CONFIG_DIR, load_config
+    src = (CONFIG_DIR / "hub_beam.toml").read_text().replace('name = "hub_beam"', 'name = "bad"')
+    src = "\n".join(line for line in src.splitlines() if not line.startswith("reference ="))
+    path = tmp_path / "bad.toml"
+    path.write_text(src + '\n[outputs.mid]\nkind = "position"\nat = 1.5\n')
+    with pytest.raises(ConfigError, match=r"at must be a number in \(0, 1\)"):
+        load_config(str(path))

@@ -57,7 +57,11 @@ def build_system(config) -> System:
             system.prescribed[q] = iname
     for oname, spec in config.active_outputs.items():
         comp = decls[spec["component"]]
-        out = COMPONENT_TYPES[comp.type].output(system, spec["kind"], comp, config.assumptions)
+        ctype = COMPONENT_TYPES[comp.type]
+        if "at" in spec:
+            out = ctype.output_at(system, spec["kind"], comp, config.assumptions, spec["at"])
+        else:
+            out = ctype.output(system, spec["kind"], comp, config.assumptions)
         system.outputs[oname] = Output(out.kind, out.expr.xreplace(system.aliases), out.unit)
     for inp in system.inputs.values():
         work = {}

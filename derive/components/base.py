@@ -73,6 +73,10 @@ class Field:
         """The point quantity ∂ᵏf/∂xᵏ at an end, as a boundary function of (end, t)."""
         return boundary_function(k, self.name)(self.end(which), t)
 
+    def at_point(self, fraction, k=0):
+        """∂ᵏf/∂xᵏ at the interior point x = fraction·L (an exact rational fraction)."""
+        return boundary_function(k, self.name)(sp.Rational(str(fraction)) * self.length, t)
+
     @property
     def end_quantities(self) -> int:
         """How many end values a body can attach to: f and f_x (beam), f (shaft)."""
@@ -152,12 +156,18 @@ class System:
 
     def point_quantities(self) -> list:
         """The basis every method reads bodies, inputs and outputs through: the coordinates,
-        then ∂ᵏf/∂xᵏ (k < order/2) at both ends of every field."""
+        then ∂ᵏf/∂xᵏ (k < order/2) at both ends of every field, then the interior points the
+        outputs read (sensors at x = a)."""
         pqs = list(self.coords)
         for f in self.fields:
             for which in ("root", "tip"):
                 pqs += [f.at(which, k) for k in range(f.end_quantities)]
-        return pqs
+        interior = set()
+        for out in self.outputs.values():
+            for g in sp.sympify(out.expr).atoms(sp.Function):
+                if len(g.args) == 2 and g.args[1] == t and g not in pqs and g not in self.coords:
+                    interior.add(g)
+        return pqs + sorted(interior, key=sp.default_sort_key)
 
 
 class Component:
@@ -196,6 +206,12 @@ class Component:
     @classmethod
     def output(cls, system: System, kind: str, decl, assumptions) -> Output:
         raise ValueError(f"component {decl.name} ({cls.type_name}) offers no output {kind!r}")
+
+    @classmethod
+    def output_at(cls, system: System, kind: str, decl, assumptions, fraction) -> Output:
+        """An output read at an interior point x = fraction·L of this component's field."""
+        raise ValueError(f"component {decl.name} ({cls.type_name}) offers no output at an "
+                         "interior point")
 
     @classmethod
     def input(cls, system: System, kind: str, decl, assumptions, symbol) -> Input:

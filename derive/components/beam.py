@@ -32,7 +32,9 @@ class EulerBernoulliBeam(Component):
         "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
         "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs "
                                "(the rigid_link components; Sheth & Craig's lumped model)")}
-    offers = {"tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
+    offers = {"position": "y(a, t) at x = a (an output with at = a/L)",
+              "deflection": "w(a, t) at x = a (an output with at = a/L)",
+              "tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
               "tip_deflection": "w(L, t), elastic tip deflection in the hub frame"}
     input_kinds = {"force": "a transverse force at the tip, fixed in direction (a thruster): "
                             "δW = u δy(L) = u ((R + L) δθ + δw(L))"}
@@ -88,6 +90,23 @@ class EulerBernoulliBeam(Component):
             theta, offset = beam.frame
             return Output(kind, (offset + beam.length) * theta + beam.at("tip"), "length")
         return Output(kind, port["tip"], "length")
+
+    @classmethod
+    def output_at(cls, system, kind, decl, assumptions, fraction):
+        """A sensor at x = a·L: ``position`` y(a) = (R + a)θ + w(a), ``deflection`` w(a)."""
+        port = system.ports.get(decl.name, {})
+        if "field" not in port:
+            raise ValueError(f"{decl.name}: a rigid or lumped beam has no interior sensor")
+        beam = port["field"]
+        w = beam.at_point(fraction)
+        if kind == "deflection":
+            return Output(kind, w, "length")
+        if kind == "position":
+            theta, offset = beam.frame
+            return Output(kind, (offset + sp.Rational(str(fraction)) * beam.length) * theta + w,
+                          "length")
+        raise ValueError(f"{decl.name}: at an interior point the beam offers position or "
+                         f"deflection, not {kind!r}")
 
     @classmethod
     def input(cls, system, kind, decl, assumptions, symbol):
