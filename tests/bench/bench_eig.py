@@ -279,11 +279,14 @@ def main():
     R_l = np.array([base(P[i], False) for i in range(nl)])
     t_l = time.perf_counter() - t0
 
-    # the library's numpy path (pure CasADi module + find_roots) on a few points
+    # the numpy reference root finder (runtime/roots.py, the C one's test oracle) on the pure
+    # CasADi module, on a few points
     ms = flexsym.load("hub_beam", method="exact", backend="casadi")
     ns = min(nb, 50)
     t0 = time.perf_counter()
-    R_s = np.array([ms.eigenvalues(k, params=P[i]) for i in range(ns)])
+    R_s = np.array([find_roots(lambda g, p=P[i]: ms.D(g, p), k, lam_min=LAM_MIN, step=STEP,
+                               tol=TOL, rate=lambda g, p=P[i]: ms.phase_rate(g, p))
+                    for i in range(ns)])
     t_s = time.perf_counter() - t0
 
     rel = lambda A, B: np.nanmax(np.abs(A - B) / np.maximum(1.0, np.abs(B)))

@@ -86,13 +86,11 @@ def main(argv=None):
     from flexsym.derive.model import derive_configuration
     t0 = time.perf_counter()
     der = derive_configuration(load_config(CFG))
-    lam_sym = sp.Symbol("lam")
+    from flexsym.derive.exact import lam as lam_s
     Mexpr = der.exact.matrix
-    free = {s.name: s for s in Mexpr.free_symbols}
-    lam_s = free.get("lam", lam_sym)
     Mf = sp.lambdify((lam_s, *der.param_symbols), Mexpr, "numpy")
     t_derive = time.perf_counter() - t0
-    assert list(der.parameters) == list(m.module.PARAMETERS), "parameter order differs"
+    assert list(der.parameters) == list(m.parameter_names), "parameter order differs"
 
     def D(x, p):
         return float(np.linalg.det(np.array(Mf(x, *p), dtype=float)))
