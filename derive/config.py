@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..runtime.errors import IDENTIFIER_PATTERN, ConfigError
-from ..runtime.parameters import parse_number
 from .components import COMPONENT_TYPES, ParameterSpec, all_assumptions
 from .units import canonical_units
 
@@ -207,54 +206,43 @@ class Configuration:
         }
 
     # -- parameters ---------------------------------------------------------------------------
+    def parameter_contract(self):
+        """The runtime's parameter rules (:class:`flexsym.runtime.parameters.Parameters`) on
+        this configuration, so that a set resolves the same before and after generation."""
+        import numpy as np
+        from ..runtime.parameters import Parameters
+        names = self.parameters
+        groups = self.group_names()
+        meta = {"config": self.name, "default_set": self.default_set,
+                "parameters": [{"name": n, "kind": self.param_specs[n].kind,
+                                "constraint": self.param_specs[n].constraint} for n in names],
+                "all_parameters": sorted(self.param_specs),
+                "groups": [{"name": g.name, "constraint": g.constraint}
+                           for g in (self.scaling.groups if self.scaling else ())],
+                "parameter_sets": {k: {"values": {n: v for n, (v, _u) in t.items()},
+                                       "units": {n: u for n, (_v, u) in t.items()}}
+                                   for k, t in self.parameter_sets.items()}}
+        if not self.scaling:
+            return Parameters(meta)
+        return Parameters(
+            meta,
+            lambda g: np.array([self.scaling.to_physical(dict(zip(groups, g)))[n]
+                                for n in names]),
+            lambda p: np.array([self.scaling.to_groups(dict(zip(names, p)))[n]
+                                for n in groups]))
+
     def resolve_parameters(self, set_name: str | None = None, overrides: dict | None = None,
                            ) -> dict[str, float]:
-        """Values of the active parameters from a named set plus ``overrides`` (strings or numbers)."""
-        set_name = set_name or self.default_set
-        if set_name not in self.parameter_sets:
-            raise ConfigError(f"unknown parameter set {set_name!r} for {self.name} "
-                              f"(known: {', '.join(sorted(self.parameter_sets))})")
-        values = {k: v for k, (v, _u) in self.parameter_sets[set_name].items()}
-        overrides = dict(overrides or {})
-        group_names = self.group_names()
-        group_over = {k: overrides.pop(k) for k in list(overrides) if k in group_names}
-        if group_over or (values and set(values) <= set(group_names)):
-            groups = self.groups(set_name)
-            for key, raw in group_over.items():
-                groups[key] = parse_number(key, raw)
-            for g in self.scaling.groups:
-                check_value(g.name, groups[g.name], ParameterSpec("dimensionless", g.constraint))
-            values = self.scaling.to_physical(groups)
-            if overrides:
-                raise ConfigError(f"cannot mix dimensionless groups with physical parameter "
-                                  f"{next(iter(overrides))!r}; give one or the other")
-        for key, raw in overrides.items():
-            if key not in self.param_specs:
-                known = list(self.param_specs) + group_names
-                raise ConfigError(f"unknown parameter {key!r} for {self.name} "
-                                  f"(known: {', '.join(known)})")
-            values[key] = parse_number(key, raw)
-        out = {}
-        for name in self.parameters:
-            if name not in values:
-                raise ConfigError(f"missing parameter {name!r} in set {set_name!r}")
-            out[name] = check_value(name, values[name], self.param_specs[name])
-        return out
+        """Values of the active parameters from a named set plus ``overrides`` (strings or
+        numbers), by the same rules as the runtime."""
+        return self.parameter_contract().resolve(set_name, overrides)
 
     def group_names(self) -> list[str]:
         return [g.name for g in self.scaling.groups] if self.scaling else []
 
     def groups(self, set_name: str | None = None, overrides: dict | None = None) -> dict:
         """The dimensionless groups of a set (given in them, or computed from physical values)."""
-        if not self.scaling:
-            raise ConfigError(f"{self.name} declares no dimensionless groups")
-        set_name = set_name or self.default_set
-        raw = {k: v for k, (v, _u) in self.parameter_sets[set_name].items()}
-        if raw and set(raw) <= set(self.group_names()) and not overrides:
-            return dict(raw)
-        if overrides is None and not (set(raw) <= set(self.group_names())):
-            return self.scaling.to_groups(raw)
-        return self.scaling.to_groups(self.resolve_parameters(set_name, overrides))
+        return self.parameter_contract().group_values(set_name, overrides)
 
     def units(self, set_name: str | None = None) -> dict[str, str]:
         set_name = set_name or self.default_set

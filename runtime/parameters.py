@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
 from .errors import ConfigError
 
 NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)",
@@ -74,7 +76,7 @@ class Parameters:
         if self.is_dimensionless(set_name) and not overrides:
             return values
         p = self.vector(self.resolve(set_name, overrides))
-        g = self._to_groups(p).full().ravel()
+        g = np.asarray(self._to_groups(p), float).ravel()
         return dict(zip(self.groups, map(float, g)))
 
     def resolve(self, set_name=None, overrides=None) -> dict:
@@ -92,7 +94,7 @@ class Parameters:
                 groups[key] = parse_number(key, raw)
             for g in self.meta["groups"]:
                 check_value(g["name"], groups[g["name"]], g["constraint"], "dimensionless")
-            p = self._to_physical([groups[g] for g in self.groups]).full().ravel()
+            p = np.asarray(self._to_physical([groups[g] for g in self.groups]), float).ravel()
             values = dict(zip(self.names, map(float, p)))
         for key, raw in overrides.items():
             if key not in self.specs:
@@ -111,7 +113,6 @@ class Parameters:
         return out
 
     def vector(self, values: dict):
-        import numpy as np
         return np.array([float(values[k]) for k in self.names])
 
     def units(self, set_name=None) -> dict:
