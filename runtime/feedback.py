@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import ConfigError
+from .pole_zero import finish_s_plane
 
 
 def closed_loop(A, B, C, input_index, gains: dict):
@@ -78,13 +79,6 @@ def plot_root_locus(path, loci, scales, title="Root locus", limit=None):
             sc = ax.scatter(pts[:, k].real, pts[:, k].imag, c=scales, s=10, cmap="viridis")
     ax.plot(pts[0].real, pts[0].imag, "kx", label="open loop")
     fig.colorbar(sc, ax=ax, label="gain / design gain")
-    ax.axvline(0, color="k", lw=0.5)
     if limit is not None:
         ax.set_ylim(0, limit)
-    ax.set_xlabel("Real axis [1/s]")
-    ax.set_ylabel("Imaginary axis [rad/s]")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    finish_s_plane(fig, ax, path, title)

@@ -95,15 +95,14 @@ def ensure_dir(path: Path) -> Path:
     return path
 
 
-def write_bytes_atomic(path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` via a temporary file in the same directory + os.replace."""
+def _replace_via_temp(path, write, suffix=".tmp") -> Path:
+    """``write(tmp)`` into a temporary file beside ``path``, then os.replace (never half a
+    file at ``path``; the temporary file is removed on failure)."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+        write(tmp)
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
@@ -113,6 +112,16 @@ def write_bytes_atomic(path, data: bytes) -> Path:
             pass
         raise
     return path
+
+
+def write_bytes_atomic(path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` via a temporary file in the same directory + os.replace."""
+    def write(tmp):
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+    return _replace_via_temp(path, write)
 
 
 def write_text_atomic(path, text: str) -> Path:
@@ -121,20 +130,8 @@ def write_text_atomic(path, text: str) -> Path:
 
 def save_figure_atomic(fig, path, **kwargs) -> Path:
     """``fig.savefig`` into a temporary file beside ``path``, then os.replace."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, **kwargs)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-    return path
+    return _replace_via_temp(path, lambda tmp: fig.savefig(tmp, **kwargs),
+                             suffix=Path(path).suffix)
 
 
 def move_into(stage, target, force: bool = False) -> Path:

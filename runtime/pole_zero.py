@@ -45,6 +45,12 @@ def plot(path, maps: dict, title: str = "Pole-zero map"):
         ax.plot(zeros.real, zeros.imag, "o", mfc="none", color=colour, ms=8,
                 label=f"zeros, {label}")
     ax.axhline(0, color="k", lw=0.5)
+    finish_s_plane(fig, ax, path, title)
+
+
+def finish_s_plane(fig, ax, path, title):
+    """Axes of the s-plane (units), title, grid, legend; write the PNG and close."""
+    import matplotlib.pyplot as plt
     ax.axvline(0, color="k", lw=0.5)
     ax.set_xlabel("Real axis [1/s]")
     ax.set_ylabel("Imaginary axis [rad/s]")

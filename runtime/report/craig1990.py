@@ -7,16 +7,14 @@ skipped when the configuration has none.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-import flexsym  # noqa: E402
 
+from .context import BaseContext  # noqa: E402
 from .tables import _g, _rate, _table, load_reference_matrices  # noqa: E402
 
 
@@ -46,18 +44,12 @@ def _paper_state_order(k):
     return np.array([j for i in range(k) for j in (i, k + i)])
 
 
-class Context:
+class Context(BaseContext):
     def __init__(self, config_name, out_dir, progress):
-        self.config = config_name
-        self.out = Path(out_dir)
-        self.progress = progress
-        self.exact = flexsym.load(config_name, method="exact")
+        super().__init__(config_name, out_dir, progress)
         self.p = self.exact.params()
         self.k = 4
         self.lam_exact = self.exact.eigenvalues(self.k, self.p)
-
-    def model(self, method, n=None):
-        return flexsym.load(self.config, method=method, n=n)
 
 
 # -- 1. exact roots ---------------------------------------------------------------------------
@@ -365,7 +357,7 @@ def section_sweeps(c: Context):
 def section_lumped(c: Context):
     """Sheth & Craig's lumped model, built from rigid_link components (lumped_beam)."""
     import scipy.linalg as sla
-    lumped = flexsym.load(c.config, "lumped", assumptions={"lumped_beam": True},
+    lumped = c.model("lumped", assumptions={"lumped_beam": True},
                           progress=c.progress)
     P = lumped.resolve_parameters()
     Mn, Kn = lumped.ritz(lumped.params(P))[:2]

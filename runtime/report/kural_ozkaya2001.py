@@ -15,8 +15,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-import flexsym  # noqa: E402
 
+from .context import BaseContext  # noqa: E402
 from .tables import _g, _rate, _table  # noqa: E402
 TABLE1_MU = [0.1, 0.2, 0.4, 0.6, 0.8, 1, 2, 5, 10, 15, 20, 25]
 SWEEP_BASE = {"R_c": 1000.0, "R_d": 1000.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.001}
@@ -25,19 +25,15 @@ SWEEP_OTHERS = [0.01, 0.1, 1.0, 10.0]
 SWEEP_K = 5
 
 
-class Context:
+class Context(BaseContext):
     def __init__(self, config_name, out_dir, progress):
-        from pathlib import Path
-        self.config = config_name
-        self.out = Path(out_dir)
-        self.progress = progress
-        self.exact = flexsym.load(config_name, method="exact")
+        super().__init__(config_name, out_dir, progress)
         self._rigid = None
 
     def rigid_beam(self):
         """The rigid-beam variant (η = the shaft wavenumber is its λ), generated on demand."""
         if self._rigid is None:
-            self._rigid = flexsym.load(self.config, "exact", assumptions={"rigid_beam": True},
+            self._rigid = self.model("exact", assumptions={"rigid_beam": True},
                                        progress=self.progress)
         return self._rigid
 
@@ -74,7 +70,7 @@ def section_table2(c: Context):
 def section_table1(c: Context):
     g = {"R_a": 1.0, "R_b": 1.0, "R_c": 1.0, "R_d": 1.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.0}
     rb = c.rigid_beam()
-    lm = flexsym.load(c.config, "lumped", assumptions={"rigid_beam": True, "lumped_shaft": True},
+    lm = c.model("lumped", assumptions={"rigid_beam": True, "lumped_shaft": True},
                       progress=c.progress)
     exact1, lumped = [], []
     for mu in TABLE1_MU:
@@ -154,7 +150,7 @@ def section_sweeps(c: Context):
 def section_fem(c: Context):
     k, ns = 6, [10, 20, 40]
     s = ("## 4. FEM cross-check (n beam Hermite + n shaft linear elements)\n\n")
-    fems = {n: flexsym.load(c.config, "fem", n) for n in ns}
+    fems = {n: c.model("fem", n) for n in ns}
     for set_name in ("figures", "lab"):
         p = c.exact.params(set_name=set_name)
         ex = c.exact.eigenvalues(k, p)
@@ -176,7 +172,7 @@ def section_fem(c: Context):
 # -- 5. mode shapes -------------------------------------------------------------------------------
 def section_modes(c: Context):
     nflex = 4
-    sm = flexsym.load(c.config, "system_modes", nflex + 1)
+    sm = c.model("system_modes", nflex + 1)
     p = sm.params(set_name="figures")
     modes = [m for m in sm.mode_shapes(nflex + 1, p) if m.lam > 0][:nflex]
     xi = np.linspace(0.0, 1.0, 201)

@@ -1,0 +1,19 @@
+"""What every report family's context holds: the configuration, the output folder, progress
+and the exact model of the configuration."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import flexsym
+
+
+class BaseContext:
+    def __init__(self, config_name, out_dir, progress):
+        self.config = config_name
+        self.out = Path(out_dir)
+        self.progress = progress
+        self.exact = flexsym.load(config_name, method="exact")
+
+    def model(self, method, n=None, **kwargs):
+        """The same configuration by another method (``assumptions=...`` for a variant)."""
+        return flexsym.load(self.config, method=method, n=n, **kwargs)
