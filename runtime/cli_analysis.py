@@ -1,5 +1,7 @@
 """CLI verbs of the analysis modules: ``pzmap`` (pole–zero map of an exact transfer function)
-and ``maneuver`` (a configuration's named input profile, open loop or under rate feedback).
+and ``maneuver`` (a configuration's named input profile, open loop or under rate feedback), and
+``simulate --maneuver NAME [--controller C]`` (:mod:`.maneuver_run`: the maneuver flown with a
+sampled regulator, loop open and closed, modal contributions, residual vibration).
 
     flexsym pzmap CONFIG [--output tip] [--input NAME] [-k K] [--zeta Z] [--out FILE.png] [--json]
     flexsym maneuver CONFIG NAME [--method system_modes] [--modes N] [--zeta Z]
@@ -34,6 +36,14 @@ def register(sub, common):
     mv.add_argument("--after", type=float, default=30.0, help="seconds after the maneuver")
     mv.add_argument("--dt", type=float, default=0.01)
     mv.add_argument("--out", default=None, help="PNG file")
+    sim = sub.choices["simulate"]
+    sim.add_argument("--maneuver", default=None, metavar="NAME",
+                     help="fly the configuration's maneuver NAME (with --controller: loop open "
+                          "and closed)")
+    sim.add_argument("--controller", default="pma_velocity", metavar="NAME|FILE",
+                     help="rate regulator for --maneuver (default pma_velocity)")
+    sim.add_argument("--after", type=float, default=30.0,
+                     help="seconds simulated after the maneuver (with --maneuver)")
 
 
 def cmd_pzmap(args):
@@ -101,4 +111,37 @@ def cmd_maneuver(args):
               f"{model.output_unit(output)} (gains {gains_named})")
 
 
-COMMANDS = {"pzmap": cmd_pzmap, "maneuver": cmd_maneuver}
+def cmd_simulate(args):
+    """``simulate``: the step response, or with ``--maneuver`` a maneuver run."""
+    from . import cli
+    if args.maneuver is None:
+        return cli.cmd_simulate(args)
+    from . import maneuver_run
+    from .cli import _model
+    from .files import prepare_out_file
+    out = prepare_out_file(args.out) if args.out else None
+    if args.method == "exact":
+        args.method = "system_modes"
+    if not args.after > 0:
+        raise ConfigError("--after must be > 0")
+    model, values, p = _model(args)
+    r = maneuver_run.run(model, p, args.maneuver, args.controller, args.zeta, args.after,
+                         progress=cli._progress)
+    res = {"config": model.name, "maneuver": args.maneuver, "output": r.output,
+           "unit": model.output_unit(r.output), "t_end": r.t_end, "gains": r.gains,
+           "residual_open": r.residual("open"), "residual_closed": r.residual("closed"),
+           "method": model.method, "modes": model.n, "zeta": args.zeta}
+    if out:
+        maneuver_run.plot(out, r, model, f"{model.name}: maneuver {args.maneuver} "
+                          f"({model.method}, n = {model.n}, ζ = {args.zeta:g})")
+    if args.json:
+        print(json.dumps(res))
+    else:
+        u = res["unit"]
+        print(f"maneuver {args.maneuver} (ends at {r.t_end:g} s): residual max |{r.output}| "
+              f"{res['residual_open']:.6g} {u} loop open, {res['residual_closed']:.6g} {u} "
+              f"closed ({', '.join(f'{k} = {v:.6g}' for k, v in r.gains.items())})")
+    return 0
+
+
+COMMANDS = {"pzmap": cmd_pzmap, "maneuver": cmd_maneuver, "simulate": cmd_simulate}

@@ -107,6 +107,9 @@ class Model:
     def output_unit(self, name: str, set_name=None) -> str:
         return self.unit_of(self.meta["outputs"][self.output_index(name)]["unit"], set_name)
 
+    def input_unit(self, name: str, set_name=None) -> str:
+        return self.unit_of(self.meta["inputs"][self.input_index(name)]["unit"], set_name)
+
     def unit_of(self, quantity: str, set_name=None) -> str:
         """Unit of ``length``, ``torque``, ``force``, ``time`` or ``angle``."""
         return self._parameters.quantity_units(set_name)[quantity]

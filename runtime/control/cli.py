@@ -30,7 +30,7 @@ from .controllers import PRESETS, PROFILES, load_controller
 from .design import design
 from .output import plot_poles, plot_slews, print_closed_loop, print_tune, summary, write_toml
 from .requirements import assess
-from .simulation import simulate, simulate_discrete, slew as reference
+from .simulation import excitation, simulate, simulate_discrete
 from .tuning import TERMS
 from ._args import assumptions, number, overrides
 from .plant import make_plant
@@ -49,6 +49,9 @@ def _controller_options(sp):
 
 
 def _slew_options(sp):
+    sp.add_argument("--maneuver", default=None, metavar="NAME",
+                    help="excite a regulator (rate controller) with the configuration's "
+                         "maneuver NAME (default: the controller's [reference])")
     sp.add_argument("--amplitude", type=float, default=None,
                     help="slew [rad] (default: the controller's [reference], else 0.5)")
     sp.add_argument("--profile", default=None, choices=list(PROFILES),
@@ -126,15 +129,50 @@ def _setup(args):
         model = Model(args.config, "fem", None, args.backend,
                       assumptions=assumptions(args.assume), progress=_progress)
     values = model.resolve_parameters(args.set_name, overrides(args.param))
-    plant = make_plant(model, model.params(values), zeta=zeta)
     ctrl = load_controller(args.controller, ov)
+    plant = make_plant(model, model.params(values), zeta=zeta, actuator=ctrl.input,
+                       regulator=ctrl.regulator)
     return model, values, plant, design(ctrl, plant)
+
+
+def _plant_like(model, params, d, zeta):
+    """Another plant of the same loop (robust tuning) at ``params``."""
+    return make_plant(model, params, zeta, actuator=d.plant.actuator,
+                      regulator=d.ctrl.regulator)
+
+
+def _maneuver_reference(args, d):
+    """A regulator's excitation: --maneuver, else the controller's [reference] maneuver;
+    horizon: --horizon, else the recorded one, else the maneuver + 30 s."""
+    from .tuning import Slew
+    from ..maneuver import profile
+    rec = d.ctrl.reference or {}
+    given = getattr(args, "maneuver", None)
+    name = given or rec.get("maneuver")
+    if name is None:
+        known = ", ".join(d.plant.model.meta.get("maneuvers", {})) or "none"
+        raise ConfigError(f"a {d.ctrl.kind} controller regulates against a maneuver: give "
+                          f"--maneuver NAME (known: {known})")
+    _u, t_end = profile(d.plant.model, name)
+    horizon = args.horizon if getattr(args, "horizon", None) is not None else \
+        rec.get("horizon") if name == rec.get("maneuver") else None
+    horizon = number(horizon if horizon is not None else t_end + 30.0, "--horizon",
+                     low=0.0, strict=True)
+    if horizon < t_end:
+        raise ConfigError(f"--horizon ({horizon:g} s) must cover maneuver {name} ({t_end:g} s)")
+    source = "command line" if given or getattr(args, "horizon", None) is not None else \
+        "the controller's [reference]"
+    return Slew(0.0, t_end, horizon, "maneuver", name), source
 
 
 def _reference(args, d):
     """The slew: command-line options, else the controller's recorded [reference], else the
     default cycloidal move. Returns (Slew, source)."""
     from .tuning import Slew
+    if d.ctrl.regulator:
+        return _maneuver_reference(args, d)
+    if getattr(args, "maneuver", None) is not None:
+        raise ConfigError(f"--maneuver excites a regulator; {d.ctrl.kind} tracks a slew")
     rec = d.ctrl.reference or {}
     given = {k: getattr(args, k, None) for k in ("profile", "amplitude", "move_time", "horizon")}
     amp = given["amplitude"] if given["amplitude"] is not None else rec.get("amplitude", 0.5)
@@ -163,10 +201,10 @@ def cmd_closed_loop(args):
     model, values, P, d = _setup(args)
     ref, source = _reference(args, d)
     real = d.realize()
-    _t, r = reference(ref.amplitude, ref.move_time, ref.horizon, real.ts, ref.profile)
-    _progress(f"closed loop: {len(r) - 1} samples of {real.ts:g} s (cvodes)")
-    tr = simulate(P, real, r, saturate=not args.linear, progress=_progress)
-    s = summary(P, real, tr)
+    ex = excitation(P, ref, real.ts)
+    _progress(f"closed loop: {len(ex.r) - 1} samples of {real.ts:g} s (cvodes)")
+    tr = simulate(P, real, ex.r, saturate=not args.linear, progress=_progress, d=ex.d)
+    s = summary(P, real, tr, output=d.outputs[0] if d.ctrl.regulator else None)
     s.update({"controller": real.name, "kind": real.kind, "gains": real.gains,
               "sample_time": real.ts, "u_max": None if math.isinf(real.u_max) else real.u_max,
               "saturated_fraction": float(np.mean(tr.u != tr.v)),
@@ -176,7 +214,8 @@ def cmd_closed_loop(args):
         s["continuous_poles"] = [[float(v.real), float(v.imag)] for v in sp]
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
-        plot_slews(Path(args.out) / "slew.png", P, [(real.name, tr)], f"{model.name}: {real.name}")
+        plot_slews(Path(args.out) / "slew.png", P, [(real.name, tr)], f"{model.name}: {real.name}",
+                   d.outputs if d.ctrl.regulator else None)
     if args.json:
         print(json.dumps(s))
     else:
@@ -184,7 +223,7 @@ def cmd_closed_loop(args):
     return 0
 
 
-def _robust_plants(args, values, model, zeta):
+def _robust_plants(args, values, model, zeta, d):
     plants = []
     for item in args.robust:
         name, _, spec = item.partition("=")
@@ -203,7 +242,7 @@ def _robust_plants(args, values, model, zeta):
                 raise ConfigError(f"--robust: not a number: {tok!r}") from None
             val = number(val, f"--robust {name}")
             vals = model.resolve_parameters(args.set_name, {**values, name: val})
-            plants.append((f"{name}={val:g}", make_plant(model, model.params(vals), zeta)))
+            plants.append((f"{name}={val:g}", _plant_like(model, model.params(vals), d, zeta)))
     return plants
 
 
@@ -225,7 +264,7 @@ def cmd_tune(args):
     req = _requirements(args)
     max_iter = number(args.max_iter, "--max-iter", low=1, integer=True)
     T.parse_objective(args.objective)
-    extra = _robust_plants(args, values, model, P.zeta)
+    extra = _robust_plants(args, values, model, P.zeta, d)
     plants = [P] + [p for _, p in extra]
     res = T.tune(d, plants, args.objective, ref, req, max_iter=max_iter, progress=_progress)
     if not res.success:
@@ -235,6 +274,7 @@ def cmd_tune(args):
                                                      else "") + "); nothing saved")
     real0 = d.realize(res.gains_initial)
     real = res.realization
+    first = d.outputs[0] if d.ctrl.regulator else None
     cl = closed_loop(P, real)
     out = {"gains": res.gains, "objective_initial": res.objective_initial,
            "objective_final": res.objective_final, "iterations": res.iterations,
@@ -242,7 +282,8 @@ def cmd_tune(args):
            "status": res.status, "success": res.success, "evaluations": res.evaluations,
            "initial_violation": res.violation_initial, "wall_time": res.wall_time,
            "objective": args.objective, "reference": ref.as_dict(),
-           "ise_tip": ise(P, simulate_discrete(P, real, res.problem.r, saturate=False)),
+           "ise_tip": ise(P, simulate_discrete(P, real, res.problem.r, saturate=False,
+                                               d=res.problem.excitation.d), first),
            "robust_plants": ["nominal"] + [n for n, _ in extra], "checks": res.checks,
            "margins": res.checks[0], "margins_initial": assess(P, real0, req),
            "requirements": req.describe(P), "bounds": res.bounds, "on_bounds": res.on_bounds,
@@ -255,10 +296,12 @@ def cmd_tune(args):
         o = Path(args.out)
         o.mkdir(parents=True, exist_ok=True)
         _progress("before/after slews (cvodes, with saturation)")
-        tr0 = simulate(P, real0, res.problem.r)
-        tr1 = simulate(P, real, res.problem.r)
+        dist = res.problem.excitation.d
+        tr0 = simulate(P, real0, res.problem.r, d=dist)
+        tr1 = simulate(P, real, res.problem.r, d=dist)
         plot_slews(o / "slew.png", P, [("initial", tr0), ("tuned", tr1)],
-                   f"{model.name}: {real.name} tuned on {args.objective}")
+                   f"{model.name}: {real.name} tuned on {args.objective}",
+                   d.outputs if d.ctrl.regulator else None)
         plot_poles(o / "poles.png", closed_loop(P, real0), cl)
         (o / "result.json").write_text(json.dumps(out, indent=1))
     if args.json:
@@ -278,7 +321,8 @@ def cmd_export_c(args):
     steps = number(steps, "--steps", low=2, integer=True)
     res = E.export(d, args.out, args.prefix, plant=not args.no_plant, steps=steps,
                    amplitude=ref.amplitude, profile=ref.profile, move_time=ref.move_time,
-                   precision=args.precision, progress=_progress)
+                   precision=args.precision, progress=_progress,
+                   maneuver=ref.maneuver if d.ctrl.regulator else None)
     info = {"dir": res["dir"], "prefix": res["prefix"], "files": res["files"]}
     if args.json:
         print(json.dumps(info))

@@ -1,9 +1,11 @@
 """Controllers as data: presets and strict-key TOML files (``runtime/control/presets/``).
 
-A :class:`Controller` names its kind (``pd``, ``pid``, ``pd_tip``, ``lqg``), gains, fixed
-options, sample time [s], torque limit (configuration torque unit), anti-windup, the outputs it
-feeds back and, for a tuned controller, the reference profile it was tuned for. Every key is
-checked; errors are one-line :class:`ConfigError`.
+A :class:`Controller` names its kind (``pd``, ``pid``, ``pd_tip``, ``lqg``, ``rate``), gains,
+fixed options, sample time [s], actuator limit (configuration unit of its input), anti-windup,
+the outputs it feeds back, the input it drives (default: the first torque) and, for a tuned
+controller, the reference it was tuned for: a slew of the hub angle, or a named maneuver of the
+configuration (a disturbance the loop regulates against). Every key is checked; errors are
+one-line :class:`ConfigError`.
 """
 from __future__ import annotations
 
@@ -16,7 +18,8 @@ from pathlib import Path
 from ..errors import ConfigError, IDENTIFIER_PATTERN
 
 CONTROLLER_DIR = Path(__file__).resolve().parent / "presets"
-KINDS = ("pd", "pid", "pd_tip", "lqg")
+KINDS = ("pd", "pid", "pd_tip", "lqg", "rate")
+RATE_OUTPUTS = 4          # rate feedback: gains k1..k4, one per fed-back output
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
 TIME_DOMAINS = ("discrete", "continuous")
 GAINS = {  # tunable gains per kind (lqg: the state-feedback row K1..Kn, added at realization)
@@ -24,17 +27,20 @@ GAINS = {  # tunable gains per kind (lqg: the state-feedback row K1..Kn, added a
     "pid": ("kp", "ki", "kd"),
     "pd_tip": ("kp", "kd", "kt", "ktd"),
     "lqg": ("q_theta", "q_tip", "q_rate", "r"),   # LQR weights (K follows); or K1..Kn given
+    "rate": tuple(f"k{i + 1}" for i in range(RATE_OUTPUTS)),   # u = -Σ kᵢ dyᵢ/dt
 }
 OPTIONS = {  # fixed (non-tuned) numbers per kind
     "pd": ("tf",), "pid": ("tf", "tt"), "pd_tip": ("tf",),
     "lqg": ("q_tip_rate", "q_state", "w_process", "v_theta", "v_tip", "kleinman"),
+    "rate": ("tf", "zeta_design"),
 }
 NONNEGATIVE = {"kp", "kd", "ki", "tf", "tt", "q_theta", "q_tip", "q_rate", "q_tip_rate",
-               "q_state", "r", "w_process", "v_theta", "v_tip"}
+               "q_state", "r", "w_process", "v_theta", "v_tip", "zeta_design"}
 TOP_KEYS = {"name", "kind", "description", "time_domain", "sample_time", "u_max", "anti_windup",
-            "outputs", "gains", "options", "tune", "reference"}
-PROFILES = ("cycloidal", "step")
+            "outputs", "gains", "options", "tune", "reference", "input"}
+PROFILES = ("cycloidal", "step", "maneuver")
 REFERENCE_KEYS = ("profile", "amplitude", "move_time", "horizon")
+MANEUVER_KEYS = ("profile", "maneuver", "horizon")
 PRESETS = {
     "pd": "PD on the hub angle (derivative on the measurement, filtered)",
     "pid": "PID on the hub angle, clamping anti-windup",
@@ -74,6 +80,12 @@ class Controller:
     description: str = ""
     preset: bool = False                          # built-in: plant-derived gains and limit
     reference: dict | None = None                 # the slew it was tuned for (profile, ...)
+    input: str | None = None                      # the input it drives (None: first torque)
+
+    @property
+    def regulator(self) -> bool:
+        """A loop without a reference: it acts against disturbances (maneuvers)."""
+        return self.kind == "rate"
 
 
 
@@ -139,22 +151,48 @@ def controller_from_dict(data: dict, source="controller") -> Controller:
     if not isinstance(desc, str):
         raise ConfigError(f"{source}: description must be a string")
     ref = _reference(data.get("reference"), source)
+    if kind == "rate":
+        if not 1 <= len(outputs) <= RATE_OUTPUTS:
+            raise ConfigError(f"{source}: a rate controller names 1 to {RATE_OUTPUTS} outputs "
+                              f"(u = -k1 dy1/dt - k2 dy2/dt ...)")
+        extra = [k for k in list(gains) + list(tune) if int(k[1:]) > len(outputs)]
+        if extra:
+            raise ConfigError(f"{source}: gain {extra[0]} has no output (outputs: {outputs})")
+        if ref is not None and ref["profile"] != "maneuver":
+            raise ConfigError(f"{source}: a rate controller regulates: its [reference] is "
+                              f"a maneuver (profile = \"maneuver\")")
+    elif ref is not None and ref["profile"] == "maneuver":
+        raise ConfigError(f"{source}: a {kind} controller tracks a slew (cycloidal or step)")
+    actuator = data.get("input")
+    if actuator is not None:
+        actuator = check_identifier(actuator, "controller input")
     return Controller(name, kind, ts, umax, aw, td, outputs, gains, options, list(tune), desc,
-                      reference=ref)
+                      reference=ref, input=actuator)
 
 
 def _reference(raw, source):
-    """The ``[reference]`` table: profile, amplitude [rad], move_time [s], horizon [s]."""
+    """The ``[reference]`` table: profile, amplitude [rad], move_time [s], horizon [s]; or
+    profile = "maneuver", maneuver (its name in the configuration), horizon [s]."""
     if raw is None:
         return None
     if not isinstance(raw, dict):
         raise ConfigError(f"{source}: [reference] must be a table")
+    if raw.get("profile") == "maneuver":
+        if set(raw) != set(MANEUVER_KEYS):
+            raise ConfigError(f"{source}: a maneuver [reference] needs exactly "
+                              f"{', '.join(MANEUVER_KEYS)}")
+        name = raw["maneuver"]
+        if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_]{1,32}", name):
+            raise ConfigError(f"{source}: reference.maneuver must be a maneuver name")
+        return {"profile": "maneuver", "maneuver": name,
+                "horizon": _number(raw["horizon"], f"{source}: reference.horizon",
+                                   positive=True)}
     unknown = sorted(set(raw) - set(REFERENCE_KEYS))
     if unknown or set(raw) != set(REFERENCE_KEYS):
         raise ConfigError(f"{source}: [reference] needs exactly {', '.join(REFERENCE_KEYS)}"
                           + (f" (unknown: {unknown[0]!r})" if unknown else ""))
     if raw["profile"] not in PROFILES:
-        raise ConfigError(f"{source}: reference.profile must be cycloidal or step, "
+        raise ConfigError(f"{source}: reference.profile must be cycloidal, step or maneuver, "
                           f"got {raw['profile']!r}")
     out = {"profile": raw["profile"]}
     for k in REFERENCE_KEYS[1:]:

@@ -11,6 +11,9 @@ input and a hub-angle output; ``pd_tip`` and the default ``lqg`` also need a tip
   rotation): - kt δ - ktd dδ/dt
 - ``lqg``: LQR state feedback on the plant state and a steady-state Kalman predictor on the
   chosen outputs; controller state = observer state; the observer is fed the saturated torque.
+- ``rate``: a regulator on any input (the controller's ``input``), u = -Σ kᵢ dyᵢ/dt with the
+  same filtered derivative per output (seed 002's proof-mass law u = -K ẏ(L), plus e.g. the
+  actuator's own stroke-rate loop); the reference r is not used (its column of Dc is zero).
 
 ``time_domain = "discrete"`` designs directly in discrete time (backward-difference derivative,
 forward-Euler integral, ZOH plant for LQG); ``"continuous"`` designs in s and discretizes the
@@ -28,7 +31,8 @@ import numpy as np
 from ..errors import ConfigError
 from .closed_loop import closed_loop
 from .controllers import GAINS, Controller, load_controller
-from .lqg import KLEINMAN_MAX_STATES, LqrGain, _weight_parts, defaults, design_lqg, kleinman
+from .lqg import (KLEINMAN_MAX_STATES, LqrGain, _weight_parts, defaults, design_lqg,
+                  dominant_mode, kleinman)
 from .plant import Plant
 from .realization import Realization
 from .requirements import Requirements, back_off
@@ -39,6 +43,10 @@ def _used_outputs(ctrl: Controller, plant: Plant):
             if o not in plant.outputs:
                 raise ConfigError(f"controller {ctrl.name}: unknown output {o!r} "
                                   f"(known: {', '.join(plant.outputs)})")
+            if o in plant.partial:
+                raise ConfigError(f"controller {ctrl.name}: output {o!r} reads states the "
+                                  f"input {plant.actuator!r} does not reach (a prescribed "
+                                  f"coordinate): use a deflection output")
         outs = list(ctrl.outputs)
     elif ctrl.kind in ("pd", "pid"):
         outs = [plant.hub]
@@ -77,6 +85,9 @@ class Design:
                 if bad:
                     raise ConfigError(f"lqg: gain {bad[0]} not in K1..K{len(g0)} (or weights "
                                       f"{', '.join(GAINS['lqg'])}), not both")
+        if ctrl.kind == "rate":   # only the gains of the outputs it names
+            g0 = {k: v for k, v in g0.items() if int(k[1:]) <= len(self.outputs)}
+            plant.omega_band = max(dominant_mode(plant, o)[0] for o in self.outputs)
         self.gain_names = list(g0)
         self.gains = {**g0, **ctrl.gains}
         # LQR weights are defined up to a common factor (cQ, cr give the same K): r stays fixed
@@ -112,11 +123,11 @@ class Design:
         ts = c.sample_time
         disc = c.time_domain == "discrete"
         aw = c.anti_windup
-        if c.kind in ("pd", "pid", "pd_tip"):
+        if c.kind in ("pd", "pid", "pd_tip", "rate"):
             tf = o["tf"]
             nw = 1 + len(self.outputs)
             # hub proportional + integral, on w = (r, θ[, tip])
-            kp = g["kp"]
+            kp = 0 if c.kind == "rate" else g["kp"]
             Dc = [kp, -kp] + [0] * (nw - 2)
 
             def deriv(gain, row):
@@ -130,7 +141,11 @@ class Design:
                         "D": [-gain / tf * x for x in row]}
 
             hub_row = [0, 1] + [0] * (nw - 2)
-            parts = [deriv(g["kd"], hub_row)]
+            if c.kind == "rate":
+                parts = [deriv(g[f"k{i + 1}"], [int(j == i + 1) for j in range(nw)])
+                         for i in range(nw - 1)]
+            else:
+                parts = [deriv(g["kd"], hub_row)]
             if c.kind == "pd_tip":
                 cth = float(P.y_ref[P.outputs.index(self.outputs[1])])
                 defl = [0, -cth, 1]
@@ -218,6 +233,8 @@ class Design:
         if k == "lqg":
             return [f"xhat{i + 1}" for i in range(self.plant.nx)]
         names = ["d_filt_y", "d_filt"] if self.ctrl.time_domain == "discrete" else ["d_filt"]
+        if k == "rate":
+            return [f"{n}_{o}" for o in self.outputs for n in names]
         if k == "pd_tip":
             names += [n + "_tip" for n in names]
         if k == "pid":

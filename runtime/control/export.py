@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import ConfigError
 from .controllers import check_identifier
 from .design import Design
-from .simulation import simulate_discrete, slew
+from .simulation import maneuver_samples, simulate_discrete, slew
 
 TOL = 1e-10
 TOL_SINGLE, TOL_SINGLE_CL = 1e-6, 1e-4   # replay is bit-exact; the loop sees float rounding
@@ -62,17 +62,32 @@ def default_prefix(config_name, ctrl_name):
 
 
 def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step", single=False,
-                         move_time=None):
+                         move_time=None, x0=None):
     """The trajectory the harness replays: sampled closed loop, exact-order controller step,
-    ``steps`` samples of the reference (the controller's tuned profile when it records one)."""
+    ``steps`` samples of the reference (the controller's tuned profile when it records one);
+    a regulator (``x0`` given): r = 0 from the plant state x0."""
+    if x0 is not None:
+        return simulate_discrete(plant, real, np.zeros(steps), x0=x0, exact_order=True,
+                                 single=single)
     move = move_time if move_time is not None else min(0.5, steps * real.ts)
     _t, r = slew(amplitude, move, max(move, steps * real.ts), real.ts, profile)
     return simulate_discrete(plant, real, r[:steps], exact_order=True, single=single)
 
 
+def after_maneuver(plant, real, maneuver):
+    """Plant state when the configuration's ``maneuver`` ends, under this loop (sampled, with
+    the exact-order controller): the residual vibration the harness then sees damped."""
+    from ..maneuver import profile
+    _u, t_end = profile(plant.model, maneuver)
+    _t, d, _end = maneuver_samples(plant, maneuver, real.ts, t_end)
+    n = int(round(t_end / real.ts))
+    tr = simulate_discrete(plant, real, np.zeros(n + 1), exact_order=True, d=d[:n + 1])
+    return tr.x[-1], t_end      # x at t_n = t_end
+
+
 def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitude=0.5,
            profile="step", real=None, precision="double", progress=None,
-           move_time=None) -> dict:
+           move_time=None, maneuver=None) -> dict:
     """Write the folder; returns {"dir", "files", "prefix", "trajectory"}.
 
     ``precision = "single"`` generates float arithmetic for the controller (FPUs such as the
@@ -95,18 +110,33 @@ def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitud
     out.mkdir(parents=True, exist_ok=True)
     if progress:
         progress(f"reference trajectory: {steps} samples")
-    traj = reference_trajectory(P, real, steps, amplitude, profile, single, move_time)
+    x0 = None
+    if P.regulator:
+        if maneuver is None:
+            raise ConfigError(f"a {real.kind} controller is exported with the maneuver it "
+                              f"regulates (--maneuver NAME or its [reference])")
+        x0, t_end = after_maneuver(P, real, maneuver)
+        excitation_doc = (f"free decay from the state at the end of maneuver {maneuver} "
+                          f"(t = {t_end:g} s)")
+        command = f"{P.actuator} ({model.input_kind(P.actuator)})"
+        torque_u = model.input_unit(P.actuator)
+    else:
+        excitation_doc = f"{_num(amplitude)} rad {profile} slew"
+        command, torque_u = "hub torque", model.unit_of("torque")
+    traj = reference_trajectory(P, real, steps, amplitude, profile, single, move_time, x0)
     num = (lambda v: _num(v, single))   # noqa: E731  (controller-side numbers)
-    torque_u, length_u = model.unit_of("torque"), model.unit_of("length")
+    length_u = model.unit_of("length")
     outs = [{"name": o, "kind": model.output_kind(o), "unit": model.output_unit(o)}
             for o in real.inputs[1:]]
     render = _renderer()
     saturated = math.isfinite(real.u_max)
-    coords = ", ".join(["theta"] + [f"q{i}" for i in range(1, P.nx // 2)])
+    coords = ", ".join(["theta"] + [f"q{i}" for i in range(1, P.nx // 2)]) if not P.regulator \
+        else f"model states {', '.join(str(int(i)) for i in P.keep)} (those the actuator reaches)"
     ctx = dict(
         prefix=prefix, guard=prefix.upper(), name=real.name, kind=real.kind, config=model.name,
         model=f"{model.method}, n = {model.n}", description=design.ctrl.description,
-        units_doc=f"torque {torque_u}, angles rad, positions {length_u}, time s",
+        units_doc=f"command {torque_u}, angles rad, positions {length_u}, time s",
+        command=command, excitation_doc=excitation_doc,
         torque_unit=torque_u, outputs=outs, nx=real.nx, ny=len(outs), ts=_num(real.ts),
         saturated=saturated, u_max=num(real.u_max) if saturated else "",
         real="float" if single else "double", zero="0.0f" if single else "0.0",
@@ -129,7 +159,8 @@ def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitud
         pctx = dict(ctx, nxp=P.nx, Ad=_rows(Ad), Bd=[_num(v) for v in Bd[:, 0]],
                     Cp=_rows(P.output_rows(real.inputs[1:])), zeta=_num(P.zeta),
                     params=[(k, _num(v)) for k, v in zip(model.parameter_names, P.p)],
-                    coords=coords)
+                    coords=coords, x0=None if x0 is None else [_num(v) for v in x0],
+                    x0_doc=excitation_doc)
         files[f"{prefix}_plant.h"] = render("plant.h.j2", **pctx)
         files[f"{prefix}_plant.c"] = render("plant.c.j2", **pctx)
         sources.append(f"{prefix}_plant.c")

@@ -11,13 +11,15 @@ from .controllers import Controller
 from .requirements import Requirements, assess
 
 
-def summary(plant, real, traj, req: Requirements | None = None) -> dict:
-    """Closed-loop figures of a simulated slew: poles, stability, damping, ISE, margins."""
+def summary(plant, real, traj, req: Requirements | None = None, output=None) -> dict:
+    """Closed-loop figures of a simulated slew (or maneuver): poles, stability, damping, ISE
+    (of ``output``, default the tip), margins."""
     cl = closed_loop(plant, real)
     return {"closed_loop_poles": poles_json(cl),
             "stable": cl.stable, "spectral_radius": float(np.max(np.abs(cl.poles))),
             "flexible_damping": flexible_damping(plant, cl, 2),
-            "ise_tip": ise(plant, traj), "u_peak": float(np.max(np.abs(traj.u))),
+            "ise_tip": ise(plant, traj, output), "ise_output": output or plant.tip or plant.hub,
+            "u_peak": float(np.max(np.abs(traj.u))),
             "margins": assess(plant, real, req or Requirements())}
 
 
@@ -35,8 +37,12 @@ def print_closed_loop(s):
           f"u_max = {s['u_max']}")
     print("gains: " + ", ".join(f"{k} = {v:.6g}" for k, v in s["gains"].items()))
     r = s["reference"]
-    print(f"reference: {r['profile']} {r['amplitude']:g} rad in {r['move_time']:g} s, "
-          f"horizon {r['horizon']:g} s ({s['reference_source']})")
+    if r["profile"] == "maneuver":
+        print(f"excitation: maneuver {r['maneuver']}, horizon {r['horizon']:g} s "
+              f"({s['reference_source']})")
+    else:
+        print(f"reference: {r['profile']} {r['amplitude']:g} rad in {r['move_time']:g} s, "
+              f"horizon {r['horizon']:g} s ({s['reference_source']})")
     print(f"stable: {s['stable']} (spectral radius {s['spectral_radius']:.6f}); damping of the "
           f"first flexible modes: {', '.join(f'{z:.4f}' for z in s['flexible_damping'])}")
     print(margin_line(s["margins"]))
@@ -46,8 +52,8 @@ def print_closed_loop(s):
     if "continuous_poles" in s:
         sp = np.array([complex(*v) for v in s["continuous_poles"]])
         print(f"analog loop (before Tustin): max Re(s) = {sp.real.max():.4f} 1/s")
-    print(f"tip ISE {s['ise_tip']:.9g} (length²·s), peak torque {s['u_peak']:.6g}, "
-          f"saturated {100 * s['saturated_fraction']:.1f} % of samples")
+    print(f"{s['ise_output']} ISE {s['ise_tip']:.9g} (length²·s), peak command "
+          f"{s['u_peak']:.6g}, saturated {100 * s['saturated_fraction']:.1f} % of samples")
 
 
 def print_tune(out):
@@ -81,6 +87,8 @@ def write_toml(path, ctrl: Controller, gains: dict, reference: dict):
     if math.isfinite(ctrl.u_max):
         lines.append(f"u_max = {ctrl.u_max!r}")
     lines.append(f'anti_windup = "{ctrl.anti_windup}"')
+    if ctrl.input:
+        lines.append(f'input = "{ctrl.input}"')
     if ctrl.outputs:
         lines.append("outputs = [" + ", ".join(f'"{o}"' for o in ctrl.outputs) + "]")
     if ctrl.tune:
@@ -90,18 +98,25 @@ def write_toml(path, ctrl: Controller, gains: dict, reference: dict):
     if ctrl.options:
         lines.append("\n[options]")
         lines += [f"{k} = {float(v)!r}" for k, v in ctrl.options.items()]
-    lines.append("\n[reference]          # the slew tuned for: closed-loop and export-c use it")
+    lines.append("\n[reference]          # what it was tuned for: closed-loop and export-c use it")
     lines.append(f'profile = "{reference["profile"]}"')
-    lines += [f"{k} = {float(reference[k])!r}" for k in ("amplitude", "move_time", "horizon")]
+    if reference["profile"] == "maneuver":
+        lines.append(f'maneuver = "{reference["maneuver"]}"')
+        lines.append(f"horizon = {float(reference['horizon'])!r}")
+    else:
+        lines += [f"{k} = {float(reference[k])!r}" for k in ("amplitude", "move_time", "horizon")]
     tmp = Path(str(path) + ".tmp")
     tmp.write_text("\n".join(lines) + "\n")
     tmp.replace(path)
 
 
-def plot_slews(path, P, series, title):
+def plot_slews(path, P, series, title, outputs=None):
+    """Tip, hub and command vs time; ``outputs``: a regulator's fed-back outputs instead."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    if outputs:
+        return _plot_regulation(path, P, series, title, outputs, plt)
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 7))
     for label, tr in series:
         axes[0].plot(tr.t, tr.output(P.tip or P.hub), label=label)
@@ -118,6 +133,25 @@ def plot_slews(path, P, series, title):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("t [s]")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def _plot_regulation(path, P, series, title, outputs, plt):
+    m = P.model
+    fig, axes = plt.subplots(len(outputs) + 1, 1, sharex=True, figsize=(7, 2.4 * len(outputs) + 2.4))
+    for label, tr in series:
+        for ax, o in zip(axes, outputs):
+            ax.plot(tr.t, tr.output(o), label=label)
+        axes[-1].step(tr.t, tr.u, where="post", label=label)
+    for ax, o in zip(axes, outputs):
+        ax.set_ylabel(f"{o} [{m.output_unit(o)}]")
+    axes[-1].set_ylabel(f"{P.actuator} [{m.input_unit(P.actuator)}]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper right")
     axes[0].set_title(title)
     axes[-1].set_xlabel("t [s]")
     fig.savefig(path, dpi=110, bbox_inches="tight")

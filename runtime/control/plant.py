@@ -2,10 +2,15 @@
 rigid-body reference state, the hub and tip outputs, rigid inertia J and first flexible mode ω₁.
 
 Everything is read through the Model API (``output_kind``, ``state_space``, ``name``), so any
-configuration with one torque input, one rigid-body mode and a hub-angle output works.
+configuration with one torque input, one rigid-body mode and a hub-angle output works for the
+tracking loops. A *regulator* (rate feedback) drives any input (``actuator``) and has no
+reference: its plant keeps only the states the actuator reaches (a prescribed hub angle is
+driven by the maneuver alone: its two states are cut, exactly, see :func:`reachable`), and the
+other inputs become disturbance columns ``Bw`` (a maneuver).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,8 +32,13 @@ class Plant:
     y_ref: np.ndarray          # outputs of that state
     hub: str                   # name of the hub-angle output
     tip: str | None            # name of the tip-position output (None if absent)
-    inertia: float             # rigid-body inertia seen by the torque (1 / lim s² θ/u)
+    inertia: float             # rigid-body inertia seen by the torque (1 / lim s² θ/u); nan
     omega1: float              # first flexible frequency [rad/s]
+    actuator: str = ""         # the input the loop drives
+    Bw: np.ndarray | None = None   # the other inputs (disturbances), columns in model order
+    keep: np.ndarray | None = None  # model states kept (regulator), None: all
+    partial: tuple = ()        # outputs that read cut states (not available to the loop)
+    omega_band: float | None = None   # regulator: fastest mode its gains target [rad/s]
 
     @property
     def nx(self):
@@ -37,23 +47,66 @@ class Plant:
     def output_rows(self, names):
         return self.C[[self.outputs.index(n) for n in names]]
 
+    @property
+    def regulator(self) -> bool:
+        return self.keep is not None
+
     def discrete(self, ts):
         """Zero-order-hold (Ad, Bd) by the matrix exponential of [[A, B], [0, 0]] ts."""
-        n, m = self.B.shape
-        E = sla.expm(np.block([[self.A, self.B], [np.zeros((m, n + m))]]) * ts)
-        return E[:n, :n], E[:n, n:]
+        Ad, Bd, _ = self.discrete_all(ts)
+        return Ad, Bd
+
+    def discrete_all(self, ts):
+        """ZOH (Ad, Bd, Bwd): actuator and disturbance columns held over a sample."""
+        Bw = self.Bw if self.Bw is not None else np.zeros((self.nx, 0))
+        Ball = np.hstack([self.B, Bw])
+        n, m = Ball.shape
+        E = sla.expm(np.block([[self.A, Ball], [np.zeros((m, n + m))]]) * ts)
+        return E[:n, :n], E[:n, n:n + 1], E[:n, n + 1:]
+
+    def disturbance_column(self, input_name) -> int:
+        """Column of ``Bw`` of a model input other than the actuator."""
+        names = [n for n in self.model.inputs if n != self.actuator]
+        if input_name not in names:
+            raise ConfigError(f"{input_name!r} is not a disturbance input of the loop "
+                              f"(actuator {self.actuator!r}; others: {', '.join(names)})")
+        return names.index(input_name)
 
 
-def make_plant(model, params=None, zeta=0.01) -> Plant:
+def reachable(A, B, tol=1e-13):
+    """States structurally reachable from the columns of B: the closure of the nonzero pattern
+    (|entry| > tol × the largest) of B under j → i for A[i, j] ≠ 0. A state outside it never
+    moves under these inputs whatever the numbers (e.g. a prescribed coordinate, driven only by
+    its prescribed acceleration), so cutting it is exact."""
+    An = np.abs(A) > tol * max(np.abs(A).max(), 1e-300)
+    seen = np.any(np.abs(B) > tol * max(np.abs(B).max(), 1e-300), axis=1)
+    while True:
+        nxt = seen | np.any(An[:, seen], axis=1)
+        if (nxt == seen).all():
+            return seen
+        seen = nxt
+
+
+def make_plant(model, params=None, zeta=0.01, actuator=None, regulator=False) -> Plant:
+    """The plant of a loop on ``actuator`` (an input name; default the first torque).
+    ``regulator``: no rigid-body reference (see the module docstring)."""
     p = model.params(params)
     try:
         A, B, C, _D = model.state_space(p, zeta=zeta)
     except ValueError as exc:   # e.g. a method the configuration does not derive
         raise ConfigError(f"{model.name} ({model.method}): {exc}") from None
-    torques = [i for i, name in enumerate(model.inputs) if model.input_kind(name) == "torque"]
-    if not torques:
-        raise ConfigError(f"{model.name} has no torque input: these controllers drive one")
-    B = B[:, torques[0]:torques[0] + 1]     # the first torque; other inputs stay at zero
+    if actuator is None:
+        torques = [i for i, name in enumerate(model.inputs)
+                   if model.input_kind(name) == "torque"]
+        if not torques:
+            raise ConfigError(f"{model.name} has no torque input: these controllers drive one "
+                              f"(a controller's `input` names another)")
+        actuator = model.inputs[torques[0]]
+    ja = model.input_index(actuator)
+    Bw = np.delete(B, ja, axis=1)
+    B = B[:, ja:ja + 1]
+    if regulator:
+        return _regulator_plant(model, p, zeta, A, B, C, Bw, actuator)
     kinds = {o: model.output_kind(o) for o in model.outputs}
     hubs = [o for o in model.outputs if kinds[o] == "hub_angle"]
     tips = [o for o in model.outputs if kinds[o] == "tip_position"]
@@ -85,4 +138,40 @@ def make_plant(model, params=None, zeta=0.01) -> Plant:
     g = (C[ih] @ np.linalg.solve(s0 * np.eye(len(A)) - A, B[:, 0])).item()
     inertia = float(1.0 / (g * s0 ** 2).real)
     return Plant(model, p, zeta, A, B, C, list(model.outputs), x_ref, y_ref, hub,
-                 tips[0] if tips else None, inertia, omega1)
+                 tips[0] if tips else None, inertia, omega1, actuator, Bw)
+
+
+def _regulator_plant(model, p, zeta, A, B, C, Bw, actuator):
+    keep = reachable(A, B)
+    cut = ~keep
+    scale = np.abs(C).max(axis=1, initial=0.0)
+    partial = tuple(o for o, row, s in zip(model.outputs, C, scale)
+                    if s > 0 and np.abs(row[cut]).max(initial=0.0) > 1e-13 * s)
+    A, B, C, Bw = A[np.ix_(keep, keep)], B[keep], C[:, keep], Bw[keep]
+    ev = np.linalg.eigvals(A)
+    osc = np.abs(ev[ev.imag > 1e-9])
+    if len(osc) == 0:
+        raise ConfigError(f"{model.name}: input {actuator!r} reaches no oscillatory mode")
+    kinds = {o: model.output_kind(o) for o in model.outputs}
+    hubs = [o for o in model.outputs if kinds[o] == "hub_angle" and o not in partial]
+    tips = [o for o in model.outputs if kinds[o] == "tip_position" and o not in partial]
+    n = A.shape[0]
+    return Plant(model, p, zeta, A, B, C, list(model.outputs), np.zeros(n),
+                 np.zeros(len(model.outputs)), hubs[0] if hubs else None,
+                 tips[0] if tips else None, math.nan, float(np.min(osc)), actuator, Bw,
+                 np.flatnonzero(keep), partial)
+
+
+def rate_residues(plant, output):
+    """(ω_k, r_k) of the oscillatory modes of actuator → ``output``, sorted by ω:
+    G(s) ≈ Σ r_k/(s² + 2ζ_k ω_k s + ω_k²), r_k = b_k c_k of the unit-modal-mass mode (for the
+    pole p = -ζω + jω_d with residue ρ, r = 2j ω_d ρ). Velocity feedback u = -K ẏ adds
+    ΔΖ_k = K r_k/(2ω_k) to mode k (seed 002, eq. 21 derived)."""
+    ev, V = np.linalg.eig(plant.A)
+    c = plant.output_rows([output])[0] @ V
+    b = np.linalg.solve(V, plant.B[:, 0])
+    up = np.flatnonzero(ev.imag > 1e-9 * np.abs(ev).max())
+    w = np.abs(ev[up])
+    r = np.real(2j * ev[up].imag * c[up] * b[up])
+    order = np.argsort(w)
+    return w[order], r[order]

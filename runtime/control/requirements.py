@@ -8,7 +8,8 @@ discrete controller, with the loop broken at the plant input, L(z) = -K(z) P(z):
   ≥ 2 arcsin(0.25) = 29°; Skogestad & Postlethwaite, *Multivariable Feedback Control*, §2.4.3);
 - **damping**: every closed-loop pole whose s-plane equivalent s = ln(z)/T has
   |s| < ``bandwidth`` has ζ = -Re s / |s| ≥ ``min_damping`` (default 0.05). The default
-  bandwidth is 2 ω₁ (ω₁: first flexible mode of the plant): it holds the rigid-body loop poles,
+  bandwidth is 2 ω₁ (ω₁: first flexible mode of the plant; for a rate regulator the fastest
+  mode its gains target): it holds the rigid-body loop poles,
   the controller's own poles and the first flexible mode, where the loop has authority; higher
   modes keep (about) their open-loop damping, which no controller of this bandwidth changes;
 - **decay rate**: spectral radius ρ(A_cl) ≤ exp(-σ_min T), i.e. every mode decays at least as
@@ -20,6 +21,8 @@ a hub loop J s² + kd s + kp with crossover ωc in [ω₁/1000, 2 ω₁] and dam
 J ω_hi³] (integral corner ki/kp ≤ ω_hi); tip-deflection gains |kt| ≤ J ω_hi² / |c|,
 |ktd| ≤ 4 J ω_hi / |c| (c: tip displacement of a unit rigid rotation [length/rad]). LQR
 weights have no physical scale: they stay within a factor 100 of their start (r is fixed).
+Rate gains kᵢ (u = -Σ kᵢ dyᵢ/dt) keep the sign of the one-mode formula and add at most
+ΔΖ = 1 to the mode they damp best: 0 ≤ kᵢ r/(2ω) ≤ 1 (:func:`.lqg.dominant_mode`).
 """
 from __future__ import annotations
 
@@ -43,7 +46,11 @@ class Requirements:
     min_decay: float = 0.1         # σ_min [1/s]
 
     def band(self, plant) -> float:
-        return float(self.bandwidth) if self.bandwidth else 2.0 * plant.omega1
+        """[rad/s]: the given bandwidth, else 2 ω₁ (a regulator: 2 × the fastest mode its gains
+        target, ``plant.omega_band``)."""
+        if self.bandwidth:
+            return float(self.bandwidth)
+        return 2.0 * (plant.omega_band or plant.omega1)
 
     def describe(self, plant) -> dict:
         return {"min_margin": self.min_margin, "min_damping": self.min_damping,
@@ -86,7 +93,8 @@ def assess(plant, real, req: Requirements, classical=True):
 
 # back-off exponents: kp ~ J ω², kd ~ J ω; ki ~ ω^2.5 (ki ~ J ω³ would slow the integral
 # corner with the bandwidth and break the decay requirement first)
-POWER = {"kp": 2, "kd": 1, "ki": 2.5, "kt": 2, "ktd": 1}
+POWER = {"kp": 2, "kd": 1, "ki": 2.5, "kt": 2, "ktd": 1,
+         **{f"k{i}": 0 for i in range(1, 5)}}   # rate gains: damping, not bandwidth
 
 
 def gain_bounds(design) -> dict:
@@ -100,6 +108,13 @@ def gain_bounds(design) -> dict:
             "ki": (J * lo ** 3 / 10, J * hi ** 3),
             "kt": (-J * hi ** 2 / c, J * hi ** 2 / c), "ktd": (-4 * J * hi / c, 4 * J * hi / c)}
     out = {}
+    if design.ctrl.kind == "rate":
+        from .lqg import dominant_mode
+        for i, o in enumerate(design.outputs):
+            w, r = dominant_mode(P, o)
+            top = 2.0 * w / r
+            out[f"k{i + 1}"] = (min(0.0, top), max(0.0, top))
+        return out
     for k in design.gain_names:
         if k in phys:
             out[k] = phys[k]

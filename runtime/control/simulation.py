@@ -1,5 +1,9 @@
 """Reference profiles and closed-loop simulation: exact sampled (ZOH, numpy) and continuous
 plant (CasADi cvodes over each sample, torque held) with the discrete controller.
+
+A loop is excited by a reference slew r(t) of the hub angle (tracking loops) or by a named
+maneuver of the configuration acting on a disturbance input d(t) (regulators, r = 0):
+:func:`excitation` gives both on the sample grid.
 """
 from __future__ import annotations
 
@@ -29,6 +33,41 @@ def slew(amplitude, move_time, horizon, ts, profile="cycloidal"):
 
 
 @dataclass
+class Excitation:
+    """Samples t_k = k T (k = 0..N) of the reference r and the disturbances d (columns of
+    ``plant.Bw``, held over [t_k, t_k+1)); ``end``: when the slew or maneuver is over [s]."""
+    t: np.ndarray
+    r: np.ndarray
+    d: np.ndarray | None
+    end: float
+
+
+def maneuver_samples(plant, name, ts, horizon):
+    """Disturbance samples of the configuration's maneuver ``name``: the input profile u(t)
+    (``[maneuvers.<name>]``, piecewise constant) at mid-sample, so a profile whose breakpoints
+    lie on the sample grid is held exactly; columns of ``plant.Bw``. Returns (t, d, t_end)."""
+    from ..maneuver import profile
+    u, t_end = profile(plant.model, name)
+    if horizon < t_end:
+        raise ConfigError(f"horizon {horizon:g} s is shorter than maneuver {name} "
+                          f"({t_end:g} s)")
+    N = int(round(horizon / ts))
+    t = np.arange(N + 1) * ts
+    cols = [plant.model.input_index(n) for n in plant.model.inputs if n != plant.actuator]
+    d = np.array([u((k + 0.5) * ts)[cols] for k in range(N + 1)])
+    return t, d, t_end
+
+
+def excitation(plant, ref, ts) -> Excitation:
+    """The samples of ``ref`` (a :class:`.tuning.Slew`: a slew, or a maneuver)."""
+    if ref.profile == "maneuver":
+        t, d, end = maneuver_samples(plant, ref.maneuver, ts, ref.horizon)
+        return Excitation(t, np.zeros(len(t)), d, end)
+    t, r = slew(ref.amplitude, ref.move_time, ref.horizon, ts, ref.profile)
+    return Excitation(t, r, None, ref.move_time)
+
+
+@dataclass
 class Trajectory:
     t: np.ndarray
     r: np.ndarray
@@ -44,11 +83,12 @@ class Trajectory:
 
 
 def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact_order=False,
-                      single=False):
-    """Exact sampled closed loop with the ZOH plant: x_{k+1} = Ad x_k + Bd u_k (numpy).
-    ``exact_order``: the controller in the generated C's operation order; ``single``: in its
-    float32 arithmetic (plant in double)."""
-    Ad, Bd = plant.discrete(real.ts)
+                      single=False, d=None):
+    """Exact sampled closed loop with the ZOH plant: x_{k+1} = Ad x_k + Bd u_k + Bwd d_k
+    (numpy; ``d``: disturbance samples, columns of ``plant.Bw``). ``exact_order``: the
+    controller in the generated C's operation order; ``single``: in its float32 arithmetic
+    (plant in double)."""
+    Ad, Bd, Bwd = plant.discrete_all(real.ts)
     idx = [plant.outputs.index(o) for o in real.inputs[1:]]
     N = len(r) - 1
     x = np.zeros(plant.nx) if x0 is None else np.asarray(x0, float)
@@ -64,22 +104,28 @@ def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact
         u, v, xc = step(xc, w)
         Y.append(y), U.append(u), V.append(v), W.append(w), X.append(x)
         x = Ad @ x + Bd[:, 0] * u
+        if d is not None:
+            x = x + Bwd @ d[k]
     t = np.arange(N + 1) * real.ts
     return Trajectory(t, np.asarray(r), np.array(Y), np.array(U), np.array(V), np.array(W),
                       np.array(X), plant.outputs)
 
 
 def _plant_ode(plant):
-    """x' = A x + B u for cvodes: the plant's state space (the model's, with its modal
-    damping) at the plant's parameters."""
-    x, u = ca.SX.sym("x", plant.nx), ca.SX.sym("u")
-    return ca.mtimes(ca.DM(plant.A), x) + ca.DM(plant.B) * u, x, u
+    """x' = A x + B u + Bw d for cvodes, u = (actuator, disturbances): the plant's state space
+    (the model's, with its modal damping) at the plant's parameters."""
+    Bw = plant.Bw if plant.Bw is not None else np.zeros((plant.nx, 0))
+    Ball = np.hstack([plant.B, Bw])
+    x, u = ca.SX.sym("x", plant.nx), ca.SX.sym("u", Ball.shape[1])
+    return ca.mtimes(ca.DM(plant.A), x) + ca.mtimes(ca.DM(Ball), u), x, u
 
 
 def simulate(plant, real: Realization, r, x0=None, saturate=True, rtol=1e-10, atol=1e-12,
-             progress=None):
-    """Continuous plant (cvodes over each sample, torque held) + discrete controller."""
+             progress=None, d=None):
+    """Continuous plant (cvodes over each sample, actuator and disturbances ``d`` held) +
+    discrete controller."""
     ode, x, u = _plant_ode(plant)
+    nd = u.shape[0] - 1
     F = ca.integrator("plant", "cvodes", {"x": x, "u": u, "ode": ode}, 0.0, real.ts,
                       {"abstol": atol, "reltol": rtol})
     idx = [plant.outputs.index(o) for o in real.inputs[1:]]
@@ -95,7 +141,8 @@ def simulate(plant, real: Realization, r, x0=None, saturate=True, rtol=1e-10, at
         Y.append(y), U.append(uk), V.append(vk), W.append(w), X.append(xk)
         if k < N:
             try:
-                xk = F(x0=xk, u=uk)["xf"].full().ravel()
+                dk = d[k] if d is not None else np.zeros(nd)
+                xk = F(x0=xk, u=np.r_[uk, dk])["xf"].full().ravel()
             except RuntimeError as exc:
                 raise SolverError(f"closed loop: cvodes failed over sample {k} "
                                   f"(t = {k * real.ts:g} s): {str(exc).splitlines()[0]}") from None

@@ -21,6 +21,9 @@ in scaled variables: positive gains as z = ln(g/g₀), signed ones as g/s. The r
 and after IPOPT the result is checked on a denser grid: a frequency where |1 + L| dips below
 m_min between grid points is added to the grid and IPOPT restarts from the result.
 e_k = tip_k - c r_k (tip error against the reference; c = tip of a unit rigid rotation).
+A regulator (rate feedback) has r = 0 and is excited by a maneuver d_k on a disturbance input
+(x_{k+1} gains Bwd d_k); its e_k is its first fed-back output (e.g. the tip deflection), and the
+term ``residual`` weighs e_k² only once the maneuver is over (residual vibration energy).
 """
 from __future__ import annotations
 
@@ -37,9 +40,9 @@ from .closed_loop import closed_loop, plant_response, frequency_grid
 from .constraints import Damping, log_spectral_bound, return_difference
 from .design import Design
 from .requirements import Requirements, assess, back_off, gain_bounds
-from .simulation import simulate_discrete, slew as reference
+from .simulation import excitation, simulate_discrete
 
-TERMS = ("ise_tip", "effort", "settling", "ise_hub")
+TERMS = ("ise_tip", "effort", "settling", "ise_hub", "residual")
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 DAMPING_ROWS = 8
 # the constraints ask a little more than the requirements, so that a result on a constraint
@@ -73,9 +76,12 @@ class Slew:
     amplitude: float = 0.5      # [rad]
     move_time: float = 0.5      # [s]
     horizon: float = 1.5        # [s]
-    profile: str = "cycloidal"  # cycloidal | step
+    profile: str = "cycloidal"  # cycloidal | step | maneuver
+    maneuver: str | None = None  # name of the configuration's maneuver (profile "maneuver")
 
     def as_dict(self):
+        if self.profile == "maneuver":
+            return {"profile": "maneuver", "maneuver": self.maneuver, "horizon": self.horizon}
         return {"profile": self.profile, "amplitude": self.amplitude,
                 "move_time": self.move_time, "horizon": self.horizon}
 
@@ -111,8 +117,8 @@ class TuneProblem:
         ctrl = design.ctrl
         self.ts = ctrl.sample_time
         self.u_max = ctrl.u_max
-        self.t, self.r = reference(slew.amplitude, slew.move_time, slew.horizon, self.ts,
-                                   slew.profile)
+        self.excitation = excitation(design.plant, slew, self.ts)
+        self.t, self.r = self.excitation.t, self.excitation.r
         self.N = len(self.t) - 1
         self.names = [k for k in design.gain_names if k in design.tunable]
         if not self.names:
@@ -156,30 +162,38 @@ class TuneProblem:
         """(Σ stage cost, v row) of the sampled slew on plant P (CasADi mapaccum)."""
         Ac, Bc, Cc, Dc = mats
         outs = self.design.outputs
-        Ad, Bd = P.discrete(self.ts)
+        Ad, Bd, Bwd = P.discrete_all(self.ts)
         Cy = ca.DM(P.output_rows(outs))
-        tip = P.tip or P.hub
-        it, ih = P.outputs.index(tip), P.outputs.index(P.hub)
+        tip = outs[0] if P.regulator else P.tip or P.hub
+        it = P.outputs.index(tip)
+        ih = P.outputs.index(P.hub) if P.hub else it
         ct, ch = ca.DM(P.C[it:it + 1]), ca.DM(P.C[ih:ih + 1])
         yt, yh = float(P.y_ref[it]), float(P.y_ref[ih])
         nx, nc = P.nx, Ac.shape[0]
         X = ca.MX.sym("X", nx + nc)
-        rt = ca.MX.sym("rt", 2)
+        nd = Bwd.shape[1] if self.excitation.d is not None else 0
+        rt = ca.MX.sym("rt", 2 + nd)
         G = [ca.MX.sym(n, *m.shape) for n, m in zip(("Ac", "Bc", "Cc", "Dc"), mats)]
         x, xc = X[:nx], X[nx:]
         w = ca.vertcat(rt[0], ca.mtimes(Cy, x))
         v = ca.mtimes(G[2], xc) + ca.mtimes(G[3], w)
         e_tip = ca.mtimes(ct, x) - yt * rt[0]
         e_hub = ca.mtimes(ch, x) - yh * rt[0]
-        late = ca.fmax(rt[1] - self.slew.move_time, 0)
+        end = self.excitation.end
+        late = ca.fmax(rt[1] - end, 0)
+        after = ca.if_else(rt[1] >= end - 1e-9 * self.ts, 1, 0)
         stage = self.ts * (self.obj.get("ise_tip", 0) * e_tip ** 2
                            + self.obj.get("ise_hub", 0) * e_hub ** 2
                            + self.obj.get("effort", 0) * v ** 2
-                           + self.obj.get("settling", 0) * late * e_tip ** 2)
-        Xn = ca.vertcat(ca.mtimes(ca.DM(Ad), x) + ca.DM(Bd) * v,
-                        ca.mtimes(G[0], xc) + ca.mtimes(G[1], w))
+                           + self.obj.get("settling", 0) * late * e_tip ** 2
+                           + self.obj.get("residual", 0) * after * e_tip ** 2)
+        xn = ca.mtimes(ca.DM(Ad), x) + ca.DM(Bd) * v
+        if nd:
+            xn = xn + ca.mtimes(ca.DM(Bwd), rt[2:])
+        Xn = ca.vertcat(xn, ca.mtimes(G[0], xc) + ca.mtimes(G[1], w))
         F = ca.Function("step", [X, rt] + G, [Xn, stage, v])
-        tr = np.vstack([self.r[:-1], self.t[:-1]])
+        tr = np.vstack([self.r[:-1], self.t[:-1]]
+                       + ([self.excitation.d[:-1].T] if nd else []))
         _, stages, vs = F.mapaccum("loop", self.N)(ca.DM.zeros(nx + nc), ca.DM(tr), *mats)
         Acl = ca.vertcat(ca.horzcat(ca.DM(Ad) + ca.mtimes(ca.DM(Bd), ca.mtimes(Dc[:, 1:], Cy)),
                                     ca.mtimes(ca.DM(Bd), Cc)),
@@ -318,8 +332,9 @@ def tune(design: Design, plants=None, objective="ise_tip", slew: Slew | None = N
     extra, zf, total_iter, wall, ev = [], None, 0, 0.0, {}
     for _round in range(refinements + 1):
         if progress:
-            progress(f"building the closed-loop slew ({len(reference(slew.amplitude, slew.move_time, slew.horizon, design.ctrl.sample_time, slew.profile)[0]) - 1}"
-                     f" samples x {len(plants)} plant(s)) with exact derivatives")
+            n = len(excitation(design.plant, slew, design.ctrl.sample_time).t) - 1
+            progress(f"building the closed-loop {'maneuver' if slew.profile == 'maneuver' else 'slew'}"
+                     f" ({n} samples x {len(plants)} plant(s)) with exact derivatives")
         prob = TuneProblem(design, plants, obj, slew, req, extra, progress)
         if zf is None:
             z0 = prob.z0
@@ -340,7 +355,7 @@ def tune(design: Design, plants=None, objective="ise_tip", slew: Slew | None = N
         extra += [w * f for w in dips for f in (0.999, 1.0, 1.001)]
     status = str(st.get("return_status"))
     for P, c in zip(plants, checks):
-        tr = simulate_discrete(P, real, prob.r, saturate=False)
+        tr = simulate_discrete(P, real, prob.r, saturate=False, d=prob.excitation.d)
         c["u_peak"] = float(np.max(np.abs(tr.u)))
         if c["u_peak"] > real.u_max * (1 + 1e-6):
             c["violations"]["torque"] = c["u_peak"] - real.u_max
