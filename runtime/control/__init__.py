@@ -11,7 +11,7 @@ Modules (one job each):
 - :mod:`.simulation` — reference profiles, ZOH and cvodes closed-loop simulation
 - :mod:`.requirements` — what a shippable loop meets (margins, damping, decay), gain bounds
 - :mod:`.constraints` — those requirements as CasADi constraints of the gains
-- :mod:`.tuning` — IPOPT tuning on the exact sampled closed loop
+- :mod:`.tuning` — IPOPT tuning on the exact sampled closed loop (:mod:`.progress`: its progress lines)
 - :mod:`.export` — C99 controller/plant/harness export (Jinja, imported on use)
 - :mod:`.output` — summaries, plots and the tuned TOML
 - :mod:`.cli` — the ``closed-loop``, ``tune`` and ``export-c`` verbs (``_args``: their values)

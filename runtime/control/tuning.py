@@ -38,6 +38,7 @@ import numpy as np
 from ..errors import ConfigError, SolverError
 from .closed_loop import closed_loop, plant_response, frequency_grid
 from .constraints import Damping, log_spectral_bound, return_difference
+from .progress import IterationPrinter as _Iter
 from .design import Design
 from .requirements import Requirements, assess, back_off, gain_bounds
 from .simulation import excitation, simulate_discrete
@@ -282,35 +283,6 @@ class TuneProblem:
             raise SolverError(f"tune: IPOPT failed: {str(exc).splitlines()[0]}") from None
         wall = time.perf_counter() - t0
         return np.asarray(sol["x"]).ravel(), float(sol["f"]) * self.J0, S.stats(), wall
-
-
-class _Iter(ca.Callback):
-    """IPOPT iteration callback printing progress."""
-
-    def __init__(self, nx, ng, progress):
-        ca.Callback.__init__(self)
-        self.nx, self.ng, self.k, self.progress = nx, ng, 0, progress
-        self.construct("iter", {})
-
-    def get_n_in(self): return ca.nlpsol_n_out()
-    def get_n_out(self): return 1
-    def get_name_in(self, i): return ca.nlpsol_out(i)
-    def get_name_out(self, i): return "ret"
-
-    def get_sparsity_in(self, i):
-        n = ca.nlpsol_out(i)
-        if n == "f":
-            return ca.Sparsity.dense(1)
-        if n in ("x", "lam_x"):
-            return ca.Sparsity.dense(self.nx)
-        if n in ("g", "lam_g"):
-            return ca.Sparsity.dense(self.ng)
-        return ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        self.k += 1
-        self.progress(f"ipopt iteration {self.k}: scaled objective {float(arg[1]):.6g}")
-        return [0]
 
 
 def tune(design: Design, plants=None, objective="ise_tip", slew: Slew | None = None,
