@@ -74,10 +74,10 @@ def plot_root_locus(path, loci, scales, title="Root locus", limit=None):
     fig, ax = plt.subplots(figsize=(6, 5))
     n = min(len(ev) for ev in loci)
     pts = np.array([ev[:n] for ev in loci])
-    for k in range(n):
-        if limit is None or abs(pts[0, k]) <= limit:
-            sc = ax.scatter(pts[:, k].real, pts[:, k].imag, c=scales, s=10, cmap="viridis")
-    ax.plot(pts[0].real, pts[0].imag, "kx", label="open loop")
+    shown = [k for k in range(n) if limit is None or abs(pts[0, k]) <= limit]
+    for k in shown:
+        sc = ax.scatter(pts[:, k].real, pts[:, k].imag, c=scales, s=10, cmap="viridis")
+    ax.plot(pts[0, shown].real, pts[0, shown].imag, "kx", label="open loop")
     fig.colorbar(sc, ax=ax, label="gain / design gain")
     if limit is not None:
         ax.set_ylim(0, limit)

@@ -79,3 +79,25 @@ def test_hub_beam_report(tmp_path):
     for png in ("convergence.png", "step.png", "bode.png", "fundamental_vs_R.png",
                 "fundamental_vs_J.png"):
         assert (tmp_path / png).stat().st_size > 5000, png
+
+
+@pytest.mark.slow
+def test_satellite_report(tmp_path):
+    """The configuration declares its family; Table 1 to 3e-5, zeros equal for both masses,
+    the gain table's damping-target tune finds the formula's k₁, every method agrees."""
+    import re
+    from flexsym.runtime.report import write_report
+    path = write_report("satellite_pma", str(tmp_path), progress=lambda *_: None)
+    text = path.read_text()
+    for png in ("pole_zero", "root_locus", "maneuver_1", "maneuver_2", "maneuver_3"):
+        assert (tmp_path / f"{png}.png").stat().st_size > 10_000
+    worst = float(re.search(r"Largest relative difference from the legible entries: (\S+) ",
+                            text).group(1))
+    assert worst < 3e-5
+    assert "Largest relative difference between the two masses: 0" in text
+    rows = [r for r in text.splitlines() if re.match(r"\| [2-7] \| [1-6] \|", r)]
+    assert len(rows) == 6
+    for r in rows:
+        cells = [x.strip() for x in r.strip("|").split("|")]
+        assert float(cells[5]) == pytest.approx(float(cells[2]), rel=0.01)   # ζ-target ≈ formula
+        assert cells[-1] == "yes"

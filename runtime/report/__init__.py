@@ -19,9 +19,11 @@ import flexsym
 def report_families() -> dict:
     """Report families by source paper: (sections, context). A configuration names its family
     with ``report = "..."`` (metadata.json ``report``)."""
-    from . import craig1990, kural_ozkaya2001
+    from . import craig1990, kural_ozkaya2001, proof_mass_actuator
     return {"craig1990": (craig1990.SECTIONS, craig1990.Context),
-            "kural_ozkaya2001": (kural_ozkaya2001.SECTIONS, kural_ozkaya2001.Context)}
+            "kural_ozkaya2001": (kural_ozkaya2001.SECTIONS, kural_ozkaya2001.Context),
+            "proof_mass_actuator": (proof_mass_actuator.SECTIONS,
+                                    proof_mass_actuator.Context)}
 
 
 def _one_line(e: Exception) -> str:
