@@ -3,7 +3,15 @@
 Ritz models (assumed modes, FEM, lumped): x = (q, q̇), A = [[0, I], [−M⁻¹K, −M⁻¹D]],
 B = [0; M⁻¹B_q], C = [C_q, 0], with modal damping D = M V diag(2ζωₖ) Vᵀ M (V the M-normalised
 eigenvectors of K v = ω² M v): every mode, rigid ones excepted, gets the damping ratio ζ.
-The exact response is C M(λ)⁻¹ B at λ(ω) — the transcendental transfer function.
+The exact response is C M(λ)⁻¹ B at λ(ω) — the transcendental transfer function. With modal
+damping ζ > 0 it becomes the exact *undamped* function with the first K flexible modes' terms
+swapped for damped ones (unit-modal-mass residues r_k = (C z_k)(G z_k) of the exact modes):
+
+    G(iω) = G₀(iω) + Σ_{k≤K} r_k [1/(ω_k² − ω² + 2iζω_kω) − 1/(ω_k² − ω²)],
+
+so the exact and the modal models carry the same damping (every flexible mode ζ, the rigid
+ones none, as in the Ritz models); K covers every mode below 20 × the highest frequency asked
+(at most :data:`DAMPED_MODES`): a mode at ω_k ≫ ω changes the response by ≈ 2ζ r_k ω/ω_k³.
 """
 from __future__ import annotations
 
@@ -35,13 +43,16 @@ def state_space(model, p, zeta=0.0):
     return A, B, C, np.zeros((Cq.shape[0], Bq.shape[1]))
 
 
+DAMPED_MODES = 40
+
+
 def frequency_response(model, omega, output, p, zeta=0.0, input_index=0):
     oi = model.output_index(output)
     if model.method == "exact":
-        lam = model.lam_from_omega(omega, p)
-        M, B, C, _, _ = model.characteristic(lam, p)
-        z = np.linalg.solve(M, B[:, :, input_index:input_index + 1])
-        return (C[:, oi:oi + 1, :] @ z).ravel().astype(complex)
+        omega = np.asarray(omega, float)
+        if not zeta:
+            return _exact(model, omega, oi, p, input_index)
+        return _exact_damped(model, omega, output, oi, p, zeta, input_index)
     A, B, C, D = state_space(model, p, zeta)
     n = len(A)
     out = np.empty(len(omega), complex)
@@ -49,3 +60,41 @@ def frequency_response(model, omega, output, p, zeta=0.0, input_index=0):
         out[i] = (C[oi] @ np.linalg.solve(1j * w * np.eye(n) - A, B[:, input_index])) \
             + D[oi, input_index]
     return out
+
+
+def _exact(model, omega, oi, p, input_index):
+    lam = model.lam_from_omega(omega, p)
+    M, B, C, _, _ = model.characteristic(lam, p)
+    z = np.linalg.solve(M, B[:, :, input_index:input_index + 1])
+    return (C[:, oi:oi + 1, :] @ z).ravel().astype(complex)
+
+
+def _exact_damped(model, omega, output, oi, p, zeta, input_index):
+    """G₀ + Σ damped − undamped modal terms (module docstring). The remainder G₀ − Σ r/(ω_k² −
+    ω²) is smooth; within 1e-7 of an undamped ω_k (where G₀ is infinite) it is taken as the
+    mean of its values at ω(1 ± 1e-5) (error ~1e-10 relative)."""
+    top = 20.0 * float(np.max(np.abs(omega)))
+    modes = model.sibling("system_modes", DAMPED_MODES).mode_shapes(DAMPED_MODES, p)
+    name = model.inputs[input_index]
+    wk = np.array([md.omega for md in modes if 0.0 < md.omega <= top])
+    rk = np.array([md.outputs[output] * md.inputs[name] for md in modes
+                   if 0.0 < md.omega <= top])
+
+    def remainder(w):
+        return _exact(model, w, oi, p, input_index) \
+            - np.sum(rk[None, :] / (wk[None, :] ** 2 - w[:, None] ** 2), axis=1)
+
+    near = np.zeros(len(omega), bool)
+    if len(wk):
+        near = np.min(np.abs(wk[None, :] ** 2 - omega[:, None] ** 2) / wk[None, :] ** 2,
+                      axis=1) < 1e-7
+    rem = np.empty(len(omega), complex)
+    if (~near).any():
+        rem[~near] = remainder(omega[~near])
+    if near.any():
+        h = 1e-5 * omega[near]
+        rem[near] = 0.5 * (remainder(omega[near] - h) + remainder(omega[near] + h))
+    damped = rk[None, :] / (wk[None, :] ** 2 - omega[:, None] ** 2
+                            + 2j * zeta * wk[None, :] * omega[:, None])
+    return rem + np.sum(damped, axis=1)
+

@@ -108,3 +108,25 @@ def test_regulator_needs_a_maneuver_and_trackers_refuse_one(capsys):
         C.controller_from_dict({"kind": "rate", "outputs": ["tip"],
                                 "reference": {"profile": "step", "amplitude": 1.0,
                                               "move_time": 1.0, "horizon": 2.0}})
+
+
+@pytest.mark.parametrize("config,assume,inp,out", [
+    ("satellite_pma", {"prescribed_hub": False}, "torque", "tip_deflection"),
+    ("satellite_pma", None, "tip_force", "tip_deflection"),
+    ("hub_beam", None, None, "tip")])
+def test_exact_response_with_modal_damping_agrees_with_the_modal_models(config, assume, inp,
+                                                                        out):
+    """Exact TF with ζ on every flexible mode (damped terms swapped into the undamped exact
+    function) = system modes (30) with the same ζ, also exactly at an undamped resonance where
+    the undamped exact function is infinite; FEM 40 within its discretisation."""
+    ex = flexsym.load(config, "exact", assumptions=assume)
+    w = ex.natural_frequencies(3)
+    om = np.array([0.5 * w[0], 0.999 * w[0], w[0], w[1], 0.5 * (w[1] + w[2])])
+    ge = ex.frequency_response(om, out, zeta=0.002, input=inp)
+    gs = ex.sibling("system_modes", 30).frequency_response(om, out, zeta=0.002, input=inp)
+    assert np.all(np.isfinite(ge))
+    assert np.max(np.abs(ge - gs) / np.abs(gs)) < 1e-5
+    g0 = ex.frequency_response(om[[0, 4]], out, input=inp)
+    assert np.abs(ge[[0, 4]] - g0).max() > 0          # the damping is applied
+    gf = ex.sibling("fem", 40).frequency_response(om, out, zeta=0.002, input=inp)
+    assert np.max(np.abs(ge - gf) / np.abs(gf)) < 1e-4
