@@ -169,7 +169,7 @@ def section_appendix_c(c: Context):
             r += [w2r[i] if i < len(w2r) else None, lamr[i] if i < len(lamr) else None]
         rows.append(r)
     s += _table(header, rows)
-    s += f"\nPrinted matrices: {note}\n"
+    s += f"\nSource: {note}\n"
     n_cmp = min(6, len(exact_w2) - 1)
     ours = w2[1:n_cmp + 1] / exact_w2[1:n_cmp + 1] - 1
     s += ("\nWhy they differ. Our model is a consistent Hermite-cubic Ritz discretization of the "

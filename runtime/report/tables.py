@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -17,10 +18,17 @@ def _g(x, sig=6):
     return f"{0.0 if x == 0 else x:.{sig}g}"    # no "-0"
 
 
+def _cell(text: str) -> str:
+    """A table cell: a bare | (|λ|, max |Δ|) escaped, so GFM/CommonMark tables render."""
+    return re.sub(r"(?<!\\)\|", r"\\|", text)
+
+
 def _table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out = ["| " + " | ".join(_cell(h) for h in header) + " |",
+           "|" + "|".join("---" for _ in header) + "|"]
     for r in rows:
-        out.append("| " + " | ".join(c if isinstance(c, str) else _g(c) for c in r) + " |")
+        out.append("| " + " | ".join(_cell(c) if isinstance(c, str) else _g(c) for c in r)
+                   + " |")
     return "\n".join(out) + "\n"
 
 
