@@ -22,7 +22,7 @@ import tempfile
 
 import numpy as np
 
-from . import options
+from . import cli_args, options
 from .cli_args import (_assumptions, _model, _one_line, _output, _overrides, _point,
                        _progress, _solve)
 from .errors import BuildError, ConfigError, SolverError
@@ -58,6 +58,7 @@ def _common(sp):
 
 def build_parser():
     parser = _Parser(prog="flexsym", description="flexible beams on moving rigid bodies")
+    parser.add_argument("--version", action="version", version=cli_args.version())
     sub = parser.add_subparsers(dest="verb", required=True, parser_class=_Parser)
     g = sub.add_parser("generate", help="regenerate generated/ (or --check for drift)")
     g.add_argument("configs", nargs="*")
@@ -145,9 +146,14 @@ def cmd_eig(args):
         if args.verify:
             print("root count verified against FEM" if result["verified"] else "ROOT COUNT MISMATCH")
         print(f"{model.name} ({args.method}{'' if args.method == 'exact' else ', n = %d' % model.n})")
-        print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
-        for i, (l, w) in enumerate(zip(lam, omega), 1):
-            print(f"{i:>4} {l:>14.8f} {w:>16.6f} {w / 2 / np.pi:>14.6f}")
+        if model.is_dimensionless(args.set_name):   # ω in units of the set's time scale
+            print(f"{'mode':>4} {'lambda':>14} {'omega [1/time]':>16}   (dimensionless set)")
+            for i, (l, w) in enumerate(zip(lam, omega), 1):
+                print(f"{i:>4} {l:>14.8f} {w:>16.6f}")
+        else:
+            print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
+            for i, (l, w) in enumerate(zip(lam, omega), 1):
+                print(f"{i:>4} {l:>14.8f} {w:>16.6f} {w / 2 / np.pi:>14.6f}")
     return 0 if result.get("verified", True) else 1
 
 

@@ -127,3 +127,12 @@ def _solve(what, values, fn, *args, hold=True, **kwargs):
 
 def _one_line(exc) -> str:
     return " ".join(str(exc).split())[:500] or type(exc).__name__
+
+
+def version() -> str:
+    """``flexsym <installed version>`` for ``--version``."""
+    from importlib.metadata import PackageNotFoundError, version as _v
+    try:
+        return f"flexsym {_v('flexsym')}"
+    except PackageNotFoundError:
+        return "flexsym (not installed)"

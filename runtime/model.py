@@ -130,6 +130,11 @@ class Model:
         """{parameter: unit string} of a set (empty strings for dimensionless sets)."""
         return self._parameters.units(set_name)
 
+    def is_dimensionless(self, set_name=None) -> bool:
+        """Whether a set is given in dimensionless groups (then ω is in units of its time
+        scale, not rad/s)."""
+        return self._parameters.is_dimensionless(set_name)
+
     def resolve_parameters(self, set_name=None, overrides=None) -> dict:
         """Validated parameter values {name: value} of a set with overrides (strings/numbers)."""
         return self._parameters.resolve(set_name, overrides)
