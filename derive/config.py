@@ -182,7 +182,8 @@ class Configuration:
         for comp in self.active_components:
             ctype = COMPONENT_TYPES[comp.type]
             for role in ctype.parameter_roles(self.assumptions, comp.options):
-                names.append(comp.params[role])
+                if comp.params[role] not in names:    # one parameter may serve two parts
+                    names.append(comp.params[role])
         return names
 
     def method_option(self, method: str, key: str, default):

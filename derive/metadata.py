@@ -16,12 +16,12 @@ def quantity_units(units: dict) -> dict:
     text = " ".join(units.values())
     if "lbf" in text:
         return {"length": "in", "angle": "rad", "torque": "lbf*in", "force": "lbf", "time": "s",
-                "angular acceleration": "rad/s^2"}
+                "angular acceleration": "rad/s^2", "voltage": "V"}
     if "kg" in text or "Pa" in text or " m" in f" {text}" or "N" in text:
         return {"length": "m", "angle": "rad", "torque": "N*m", "force": "N", "time": "s",
-                "angular acceleration": "rad/s^2"}
+                "angular acceleration": "rad/s^2", "voltage": "V"}
     return {"length": "1", "angle": "rad", "torque": "1", "force": "1", "time": "1",
-                "angular acceleration": "1"}
+                "angular acceleration": "1", "voltage": "1"}
 
 
 def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
@@ -48,10 +48,10 @@ def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
         "default_set": cfg.default_set,
         "groups": groups,
         "assumptions": dict(sorted(cfg.assumptions.items())),
-        "inputs": [{"name": n, "kind": i.kind, "component": cfg.active_inputs[n]["component"],
-                    "unit": i.unit} for n, i in system.inputs.items()],
-        "outputs": [{"name": n, "kind": o.kind, "component": cfg.outputs[n]["component"],
-                     "unit": o.unit} for n, o in system.outputs.items()],
+        "inputs": [_signal(n, i, system.channels, system.owner, cfg.active_inputs)
+                   for n, i in system.inputs.items()],
+        "outputs": [_signal(n, o, system.internal_outputs, system.owner, cfg.outputs)
+                    for n, o in system.outputs.items()],
         "coordinates": [{"name": q.func.__name__, "rigid": int(system.rigid_rate[q])}
                         for q in system.coords],
         "fields": [{"name": f.name, "order": f.order, "component": f.component,
@@ -71,4 +71,30 @@ def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
         "report": cfg.report,
         "maneuvers": cfg.maneuvers,
     }
+    if system.first_order or system.nonlinear or system.limits:
+        meta["electromechanical"] = electromechanical(system)
     return meta
+
+
+def _signal(name, sig, internal, owner, declared) -> dict:
+    """One input or output; internal channels (motor torques, friction) and internal outputs
+    (the angles a back-emf or friction law reads) are marked ``internal``."""
+    if name in internal:
+        return {"name": name, "kind": sig.kind, "component": owner[name], "unit": sig.unit,
+                "internal": True}
+    return {"name": name, "kind": sig.kind, "component": declared[name]["component"],
+            "unit": sig.unit}
+
+
+def electromechanical(system) -> dict:
+    """First-order states (armature currents: the generated function ``electrical``),
+    nonlinear laws the linear analysis omits, input limits (amplifier ranges)."""
+    return {
+        "states": [fo.name for fo in system.first_order],
+        "nonlinear": [{"channel": nl.channel, "law": nl.law, "level": str(nl.level),
+                       "rate": nl.rate, "doc": nl.doc} for nl in system.nonlinear],
+        "limits": {name: str(sym) for name, sym in sorted(system.limits.items())},
+        "linear_analysis": ("nonlinear laws omitted: " + "; ".join(nl.doc for nl in
+                                                                    system.nonlinear))
+        if system.nonlinear else "linear",
+    }

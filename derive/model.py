@@ -109,6 +109,8 @@ def _derive(cfg: Configuration) -> Derivation:
                                         "cantilever_roots": [float(r) for r in am.roots]}
     else:
         methods["lumped"] = {"n": 0}
+    if system.first_order:
+        functions.append(_electrical_function(system, P))
     if cfg.scaling is not None:
         functions += _scaling_functions(cfg, names)
     layout = fem_layout(system, names)
@@ -192,6 +194,27 @@ def _rigid_mode(system, ex):
         raise ValueError("a prescribed coordinate must be the only rigid coordinate")
     return sp.Integer(1), [sp.Integer(int(i.prescribes is not None))
                            for i in system.inputs.values()]
+
+
+def _electrical_function(system, P):
+    """The first-order coordinates c (armature currents) as matrices over every mechanical
+    input column and output row:  Le ċ + Re c + Kb ẏ = Ge u,  generalized force B·(Kt c)."""
+    ins, outs, fos = list(system.inputs), list(system.outputs), system.first_order
+    ne = len(fos)
+    Kb, Ge, Kt = sp.zeros(ne, len(outs)), sp.zeros(ne, len(ins)), sp.zeros(len(ins), ne)
+    for k, fo in enumerate(fos):
+        for o, b in fo.rate.items():
+            Kb[k, outs.index(o)] += b
+        for i, g in fo.drive.items():
+            Ge[k, ins.index(i)] += g
+        for i, f in fo.force.items():
+            Kt[ins.index(i), k] += f
+    return FunctionSpec(
+        "electrical", "First-order coordinates (armature currents): Le c' + Re c + Kb y' = Ge u "
+        "(y: every output, u: every input), the generalized force of channel j is (Kt c)_j.",
+        [P], [("Le", sp.diag(*[fo.inductance for fo in fos])),
+              ("Re", sp.diag(*[fo.resistance for fo in fos])), ("Kb", Kb), ("Ge", Ge),
+              ("Kt", Kt)])
 
 
 def _scaling_functions(cfg, names):

@@ -17,12 +17,19 @@ from ..runtime.errors import ConfigError
 SYSTEMS = {
     "SI": {"length": "m", "modulus": "Pa", "density": "kg/m^3", "inertia": "kg*m^2",
            "mass": "kg", "area": "m^2", "second moment": "m^4", "stiffness": "N*m/rad",
-           "translational stiffness": "N/m", "dimensionless": ""},
+           "translational stiffness": "N/m", "dimensionless": "", "torque": "N*m",
+           "resistance": "ohm", "inductance": "H", "voltage": "V", "torque constant": "N*m/A",
+           "back-emf constant": "V*s/rad"},
     "US": {"length": "in", "modulus": "lbf/in^2", "density": "lbf*s^2/in^4",
            "inertia": "lbf*in*s^2", "mass": "lbf*s^2/in", "area": "in^2",
            "second moment": "in^4", "stiffness": "lbf*in/rad",
-           "translational stiffness": "lbf/in", "dimensionless": ""},
+           "translational stiffness": "lbf/in", "dimensionless": "", "torque": "lbf*in",
+           "resistance": "ohm", "inductance": "H", "voltage": "V", "torque constant": "lbf*in/A",
+           "back-emf constant": "V*s/rad"},
 }
+# Electrical kinds have one unit in both systems (the US customary set keeps SI electrical
+# units, as the laboratory data of seed 000 App. F do): they do not decide a set's system.
+NEUTRAL_KINDS = {k for k, u in SYSTEMS["SI"].items() if u and SYSTEMS["US"][k] == u}
 SYSTEM_NAMES = {"SI": "SI (m, kg, s)", "US": "US customary (in, lbf, s)"}
 CANONICAL_PATTERN = r"[A-Za-z0-9*/^]{0,32}"
 # What may be handed to pint at all: unit names, numbers, operators, parentheses, spaces.
@@ -98,7 +105,7 @@ def canonical_units(set_name: str, entries: dict, kinds: dict) -> dict[str, str]
         if not re.fullmatch(CANONICAL_PATTERN, canonical):   # cannot happen: SYSTEMS is ours
             raise ConfigError(f"parameter {name}: internal unit {canonical!r} not canonical")
         out[name] = canonical
-        if kinds[name] != "dimensionless":
+        if kinds[name] != "dimensionless" and not (kinds[name] in NEUTRAL_KINDS and system):
             systems[name] = system
     used = {s for s in systems.values() if s is not None}
     if len(used) > 1:

@@ -75,7 +75,9 @@ class Model:
         self._parameters = Parameters(
             self.meta, self.function("groups_to_physical") if has_groups else None,
             self.function("physical_to_groups") if has_groups else None)
-        self.outputs = [o["name"] for o in self.meta["outputs"]]
+        self.mechanical_outputs = [o["name"] for o in self.meta["outputs"]]
+        self.mechanical_inputs = [i["name"] for i in self.meta["inputs"]]
+        self.outputs = [o["name"] for o in self.meta["outputs"] if not o.get("internal")]
 
     def sibling(self, method, n=None, backend=None) -> "Model":
         """The same generated configuration by another method."""
@@ -94,11 +96,24 @@ class Model:
 
     @property
     def inputs(self) -> list:
-        """Input names, in the order of the columns of B."""
-        return [i["name"] for i in self.meta["inputs"]]
+        """Input names, in the order of the columns of B (internal channels of motors and
+        friction excluded: those are closed inside the model)."""
+        return [i["name"] for i in self.meta["inputs"] if not i.get("internal")]
+
+    def _input_entry(self, name):
+        return next(i for i in self.meta["inputs"] if i["name"] == self.inputs[
+            self.input_index(name)])
 
     def input_kind(self, name: str) -> str:
-        return self.meta["inputs"][self.input_index(name)]["kind"]
+        return self._input_entry(name)["kind"]
+
+    def input_unit(self, name: str, set_name=None) -> str:
+        return self.unit_of(self._input_entry(name)["unit"], set_name)
+
+    @property
+    def electrical_states(self) -> list:
+        """Names of the first-order states (armature currents), after (q, q̇) in the state."""
+        return list((self.meta.get("electromechanical") or {}).get("states", []))
 
     def output_kind(self, name: str) -> str:
         """``hub_angle``, ``tip_position``, ``rotor_angle``, ``stroke``, ... of an output."""

@@ -67,8 +67,8 @@ def mode_shapes(model, k, p):
     modes = []
     if has_rigid:
         modes.append(Mode(0.0, 0.0, np.full(meta["exact"]["n"], np.nan), f0 * s, rigid_slope,
-                          f1 * s, dict(zip(model.outputs, Cr * s)),
-                          dict(zip(model.inputs, Gr * s))))
+                          f1 * s, dict(zip(model.mechanical_outputs, Cr * s)),
+                          dict(zip(model.mechanical_inputs, Gr * s))))
     kin = model.function("modal_kinetic")
     lo, hi = _slice(model, ref)
     NODES, WEIGHTS = gauss_legendre()
@@ -84,8 +84,8 @@ def mode_shapes(model, k, p):
         B1 = basis(1.0, lam, p)[0].full()
         modes.append(Mode(float(lam), float(model.omega(lam, p)[0]), z,
                           float(B0[0] @ z[lo:hi]), float(B0[1] @ z[lo:hi]),
-                          float(B1[0] @ z[lo:hi]), dict(zip(model.outputs, C[0] @ z)),
-                          dict(zip(model.inputs, G[0] @ z))))
+                          float(B1[0] @ z[lo:hi]), dict(zip(model.mechanical_outputs, C[0] @ z)),
+                          dict(zip(model.mechanical_inputs, G[0] @ z))))
     return modes
 
 
@@ -109,11 +109,12 @@ def modal_state_space(model, p, zeta):
     w = np.array([md.omega for md in modes])
     A = np.block([[np.zeros((m, m)), np.eye(m)],
                   [-np.diag(w ** 2), -np.diag(2 * zeta * w)]])
-    Bq = np.array([[md.inputs[i] for i in model.inputs] for md in modes])
-    Cq = np.array([[md.outputs[o] for md in modes] for o in model.outputs])
-    B = np.vstack([np.zeros((m, len(model.inputs))), Bq])
-    C = np.hstack([Cq, np.zeros((len(model.outputs), m))])
-    return A, B, C, np.zeros((len(model.outputs), len(model.inputs)))
+    ins, outs = model.mechanical_inputs, model.mechanical_outputs
+    Bq = np.array([[md.inputs[i] for i in ins] for md in modes])
+    Cq = np.array([[md.outputs[o] for md in modes] for o in outs])
+    B = np.vstack([np.zeros((m, len(ins))), Bq])
+    C = np.hstack([Cq, np.zeros((len(outs), m))])
+    return A, B, C, np.zeros((len(outs), len(ins)))
 
 
 def modal_form(model, k, p, normalise=None):

@@ -10,11 +10,25 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
+from . import electromechanical as em
 from .errors import ConfigError
 from .modes import modal_state_space
 
 
 def state_space(model, p, zeta=0.0):
+    """(A, B, C, D) on the user's inputs and outputs; first-order states (armature currents)
+    after (q, q̇) when the configuration has motors."""
+    A, B, C = em.couple(model, *mechanical_state_space(model, p, zeta)[:3], p)
+    return em.public(model, A, B, C)
+
+
+def full_state_space(model, p, zeta=0.0):
+    """(A, B, C) with the currents and every column and row (internal channels included)."""
+    return em.couple(model, *mechanical_state_space(model, p, zeta)[:3], p)
+
+
+def mechanical_state_space(model, p, zeta=0.0):
+    """x = (q, q̇) of the mechanics, every input column and output row (internal included)."""
     if model.method == "exact":
         raise ConfigError("the exact model is transcendental: use system_modes for a "
                           "state-space truncation")
@@ -40,8 +54,14 @@ def frequency_response(model, omega, output, p, zeta=0.0, input_index=0):
     if model.method == "exact":
         lam = model.lam_from_omega(omega, p)
         M, B, C, _, _ = model.characteristic(lam, p)
-        z = np.linalg.solve(M, B[:, :, input_index:input_index + 1])
-        return (C[:, oi:oi + 1, :] @ z).ravel().astype(complex)
+        if not em.states(model.meta):
+            mi = em.public_inputs(model.meta)[input_index]
+            mo = em.public_outputs(model.meta)[oi]
+            z = np.linalg.solve(M, B[:, :, mi:mi + 1])
+            return (C[:, mo:mo + 1, :] @ z).ravel().astype(complex)
+        H = (C @ np.linalg.solve(M, B)).astype(complex)       # (N, all outputs, all inputs)
+        H = em.close_exact(model, H, 1j * np.asarray(omega, float), p)
+        return H[:, em.public_outputs(model.meta)[oi], em.public_inputs(model.meta)[input_index]]
     A, B, C, D = state_space(model, p, zeta)
     n = len(A)
     out = np.empty(len(omega), complex)

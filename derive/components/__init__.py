@@ -9,8 +9,8 @@ import pkgutil
 
 import sympy as sp
 
-from .base import (Component, Field, Input, Output, ParameterSpec, System,  # noqa: F401
-                   boundary_function, t, x)
+from .base import (Component, Field, FirstOrder, Input, Nonlinear, Output,  # noqa: F401
+                   ParameterSpec, System, boundary_function, t, x)
 
 for _mod in sorted(m.name for m in pkgutil.iter_modules(__path__)):
     if _mod != "base":
@@ -63,6 +63,7 @@ def build_system(config) -> System:
         else:
             out = ctype.output(system, spec["kind"], comp, config.assumptions)
         system.outputs[oname] = Output(out.kind, out.expr.xreplace(system.aliases), out.unit)
+    _attach_internal(system)
     for inp in system.inputs.values():
         work = {}
         for pq, c in inp.work.items():
@@ -70,6 +71,23 @@ def build_system(config) -> System:
             work[pq] = work.get(pq, 0) + c
         inp.work = work
     return system
+
+
+def _attach_internal(system: System) -> None:
+    """Internal channels (motor torques, friction) and internal outputs (the angles whose
+    rates a back-emf or a friction law reads) go after the declared inputs and outputs."""
+    for name, inp in system.channels.items():
+        if name in system.inputs or name in system.outputs:
+            raise ValueError(f"name {name} is taken by a declared input or output")
+        system.inputs[name] = inp
+    for name, out in system.internal_outputs.items():
+        if name in system.inputs or name in system.outputs:
+            raise ValueError(f"name {name} is taken by a declared input or output")
+        system.outputs[name] = Output(out.kind, out.expr.xreplace(system.aliases), out.unit)
+    for fo in system.first_order:
+        if not fo.drive:
+            raise ValueError(f"{fo.name}: no voltage input drives it (declare an input of "
+                             "kind voltage on the motor)")
 
 
 def _apply_aliases(system: System) -> None:

@@ -106,6 +106,36 @@ class Input:
 
 
 @dataclass
+class FirstOrder:
+    """A first-order coordinate c(t) (an armature current) beside the second-order mechanics:
+
+        L ċ + R c + Σ_o b_o d/dt y_o = Σ_j g_j u_j,        Q_k = Σ (force_k) c
+
+    ``rate``: internal output name -> b_o (the back-emf reads the rate of a point quantity),
+    ``drive``: input name -> g_j (amplifier gain on a voltage input), ``force``: internal
+    channel name -> coefficient of c in the generalized force that channel applies (torque
+    constant). Channels and internal outputs are ordinary inputs/outputs of the mechanical
+    model (every method reads them through the same rows), hidden from the user's view."""
+    name: str
+    inductance: sp.Expr
+    resistance: sp.Expr
+    rate: dict
+    drive: dict
+    force: dict
+
+
+@dataclass
+class Nonlinear:
+    """A nonlinear law closing an internal channel on the rate of an internal output, used in
+    simulation only (linear analysis omits it): ``law`` "coulomb": u = −level · sgn(ẏ)."""
+    channel: str
+    law: str
+    level: sp.Expr
+    rate: str
+    doc: str
+
+
+@dataclass
 class System:
     """The Lagrangian of a configuration, assembled from its components."""
     fields: list = dc_field(default_factory=list)
@@ -121,6 +151,12 @@ class System:
     symbols: dict = dc_field(default_factory=dict)         # parameter name -> Symbol
     aliases: dict = dc_field(default_factory=dict)         # coordinate -> the one it moves with
     prescribed: dict = dc_field(default_factory=dict)      # coordinate -> input name (q̈ = u)
+    first_order: list = dc_field(default_factory=list)     # [FirstOrder] (motor currents)
+    channels: dict = dc_field(default_factory=dict)        # internal input name -> Input
+    internal_outputs: dict = dc_field(default_factory=dict)  # internal output name -> Output
+    nonlinear: list = dc_field(default_factory=list)       # [Nonlinear] (simulation only)
+    limits: dict = dc_field(default_factory=dict)          # input name -> symbol (|u| <= limit)
+    owner: dict = dc_field(default_factory=dict)           # internal channel/output -> component
 
     @property
     def beam(self) -> Field:
