@@ -7,7 +7,7 @@
     flexsym pzmap CONFIG [--output tip] [--input NAME] [-k K] [--zeta Z] [--out FILE.png] [--json]
     flexsym maneuver CONFIG NAME [--feedback INPUT --rate OUTPUT=K ...] [--design OUTPUT:ZETA:MODE]
     flexsym bode CONFIG [--output tip] [--wmin 1 --wmax 1e4] [--out FILE.png] [--json]
-    flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
+    flexsym simulate CONFIG [--torque 1 | --input sine:0.5V@8.5Hz] [--tfinal 0.05] [--json]
     flexsym report CONFIG [--out DIR]
 
 Bad input exits with status 2 and one line on stderr.
@@ -87,13 +87,15 @@ def build_parser():
     b.add_argument("--points", type=int, default=400)
     b.add_argument("--zeta", type=float, default=0.0)
     b.add_argument("--out", default=None, help="PNG file")
-    s = sub.add_parser("simulate", help="step-torque response (cvodes)")
+    s = sub.add_parser("simulate", help="step-torque or waveform response (cvodes)")
     _common(s)
     s.add_argument("--torque", type=float, default=1.0)
     s.add_argument("--tfinal", type=float, default=0.05)
     s.add_argument("--points", type=int, default=201)
     s.add_argument("--zeta", type=float, default=0.0)
     s.add_argument("--out", default=None, help="PNG file")
+    from .cli_simulate import add_options
+    add_options(s)
     sw = sub.add_parser("sweep", help="eigenvalues over a parameter range, tracked by MAC")
     _common(sw)
     sw.add_argument("--vary", required=True, metavar="NAME=START:STOP:N[:log]",
@@ -116,7 +118,7 @@ def _extensions():
     """CLI verbs that live in their own modules (controllers: tune, export-c, ...)."""
     import importlib
     import importlib.util
-    names = ["control.cli", "cli_analysis"]
+    names = ["control.cli", "cli_analysis", "cli_rig"]
     return [importlib.import_module(f"{__package__}.{n}") for n in names
             if importlib.util.find_spec(f"{__package__}.{n}") is not None]
 
@@ -205,35 +207,8 @@ def cmd_bode(args):
 
 
 def cmd_simulate(args):
-    out = prepare_out_file(args.out) if args.out else None
-    if args.method == "exact":
-        args.method = "system_modes"
-    model, values, p = _model(args)
-    t = np.linspace(0.0, args.tfinal, args.points)
-    u = np.zeros(len(model.inputs))
-    u[model.input_index(args.input)] = args.torque
-    _, y, _ = _solve("simulation (cvodes)", values, model.simulate, lambda _t: u, t, p,
-                     zeta=args.zeta)
-    if not np.all(np.isfinite(y)):
-        raise SolverError(f"simulation (cvodes) gave non-finite outputs at {_point(values)}")
-    if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(len(model.outputs), 1, sharex=True, figsize=(7, 5))
-        for ax, name, col in zip(axes, model.outputs, y.T):
-            ax.plot(t, col)
-            ax.set_ylabel(name)
-            ax.grid(alpha=0.3)
-        axes[-1].set_xlabel("t [s]")
-        save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
-    if args.json:
-        print(json.dumps({"t": t.tolist(), **{n: y[:, i].tolist()
-                                              for i, n in enumerate(model.outputs)}}))
-    elif not args.out:
-        print(f"{'t':>10} " + " ".join(f"{n:>14}" for n in model.outputs))
-        for i in range(0, len(t), max(1, len(t) // 20)):
-            print(f"{t[i]:>10.5f} " + " ".join(f"{v:>14.6e}" for v in y[i]))
+    from .cli_simulate import cmd_simulate as simulate
+    return simulate(args)
 
 
 def _vary(text):

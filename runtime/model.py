@@ -346,12 +346,17 @@ class Model:
         return response.frequency_response(self, np.asarray(omega, float), output,
                                            self.params(params), zeta, self.input_index(input))
 
-    def simulate(self, u, t, params=None, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12):
+    def simulate(self, u, t, params=None, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12,
+                 saturate=True, friction_eps=simulation.FRICTION_EPS, nonlinear=True):
         """Outputs at times t for inputs u (callable of t, or samples on t held over each
-        interval; one column per input), by CasADi's cvodes. Returns (t, y[len(t), n_out], x)."""
+        interval; one column per input), by CasADi's cvodes. Returns (t, y[len(t), n_out], x).
+
+        Inputs with a limit (amplifier range) are clipped when ``saturate``; Coulomb friction,
+        where the configuration has it, is regularised with ``friction_eps`` [rad/s]
+        (``nonlinear=False``: the linear model, friction omitted)."""
         check_simulation(u, t, zeta)
         return simulation.simulate(self, u, np.asarray(t, float), self.params(params), zeta,
-                                   x0, rtol, atol)
+                                   x0, rtol, atol, saturate, friction_eps, nonlinear)
 
 
 def flexible_eigenvalues(K, M):
