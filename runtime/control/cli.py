@@ -4,7 +4,7 @@
                  [--amplitude A --move-time T --horizon H] [--linear] [--out DIR] [--json]
     flexsym tune CONFIG --controller ... [--objective ise_tip+settling] [--min-margin 0.5]
                  [--min-damping 0.05] [--damping-bandwidth W] [--min-decay 0.1]
-                 [--robust M_tip=-50%,+50%] [--max-iter 200] [--save tuned.toml] [--out DIR]
+                 [--robust M_tip=-50%,+50%] [--max-iter 500] [--save tuned.toml] [--out DIR]
     flexsym export-c CONFIG --controller ... --out DIR [--prefix NAME] [--no-plant] [--steps N]
 
 All take the common options (--set, --param, --assume, --method, --modes, --json) and
@@ -85,7 +85,8 @@ def register(sub, common):
                    help="every closed-loop mode decays at least as exp(-value t) [1/s]")
     t.add_argument("--robust", action="append", default=[], metavar="NAME=V1,V2|-50%,+50%",
                    help="also optimize over these parameter values (repeatable)")
-    t.add_argument("--max-iter", type=int, default=200)
+    t.add_argument("--max-iter", type=int, default=500,
+                   help="IPOPT iterations (the rig's voltage-input pd_tip takes ~230)")
     t.add_argument("--save", default=None, help="write the tuned controller as TOML")
     t.add_argument("--out", default=None, help="folder for before/after plots and result.json")
     e = sub.add_parser("export-c", help="C99 controller (+ plant) with harness, Makefile, CMake")
@@ -126,7 +127,7 @@ def _setup(args):
         model = Model(args.config, "fem", None, args.backend,
                       assumptions=assumptions(args.assume), progress=_progress)
     values = model.resolve_parameters(args.set_name, overrides(args.param))
-    plant = make_plant(model, model.params(values), zeta=zeta)
+    plant = make_plant(model, model.params(values), zeta=zeta, input=args.input)
     ctrl = load_controller(args.controller, ov)
     return model, values, plant, design(ctrl, plant)
 
@@ -203,7 +204,8 @@ def _robust_plants(args, values, model, zeta):
                 raise ConfigError(f"--robust: not a number: {tok!r}") from None
             val = number(val, f"--robust {name}")
             vals = model.resolve_parameters(args.set_name, {**values, name: val})
-            plants.append((f"{name}={val:g}", make_plant(model, model.params(vals), zeta)))
+            plants.append((f"{name}={val:g}", make_plant(model, model.params(vals), zeta,
+                                                                  args.input)))
     return plants
 
 

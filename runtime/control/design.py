@@ -87,8 +87,12 @@ class Design:
         self.int_mask = self._int_mask()
         if ctrl.preset and not ctrl.gains:
             self._stable_bandwidth()
-        if ctrl.preset and math.isinf(ctrl.u_max):
-            self.ctrl = replace(ctrl, u_max=10.0 * plant.inertia)
+        if ctrl.preset and math.isinf(ctrl.u_max):   # the amplifier range, else 10 rad/s² · J
+            self.ctrl = replace(ctrl, u_max=plant.u_limit or 10.0 * plant.inertia)
+        if plant.u_limit is not None and self.ctrl.u_max > plant.u_limit:
+            # the command cannot exceed the amplifiers' linear range (a torque-unit limit of a
+            # preset file means nothing for a voltage command)
+            self.ctrl = replace(self.ctrl, u_max=plant.u_limit)
 
     def _stable_bandwidth(self):
         """Preset gains: back the bandwidth off until the loop meets the default

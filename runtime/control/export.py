@@ -97,7 +97,9 @@ def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitud
         progress(f"reference trajectory: {steps} samples")
     traj = reference_trajectory(P, real, steps, amplitude, profile, single, move_time)
     num = (lambda v: _num(v, single))   # noqa: E731  (controller-side numbers)
-    torque_u, length_u = model.unit_of("torque"), model.unit_of("length")
+    # the command's unit: torque, or volts for a motor-driven plant (P.command: its inputs)
+    torque_u = model.input_unit(P.command[0]) if P.command else model.unit_of("torque")
+    length_u = model.unit_of("length")
     outs = [{"name": o, "kind": model.output_kind(o), "unit": model.output_unit(o)}
             for o in real.inputs[1:]]
     render = _renderer()
@@ -106,7 +108,7 @@ def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitud
     ctx = dict(
         prefix=prefix, guard=prefix.upper(), name=real.name, kind=real.kind, config=model.name,
         model=f"{model.method}, n = {model.n}", description=design.ctrl.description,
-        units_doc=f"torque {torque_u}, angles rad, positions {length_u}, time s",
+        units_doc=f"{'command' if model.electrical_states else 'torque'} {torque_u}, angles rad, positions {length_u}, time s",
         torque_unit=torque_u, outputs=outs, nx=real.nx, ny=len(outs), ts=_num(real.ts),
         saturated=saturated, u_max=num(real.u_max) if saturated else "",
         real="float" if single else "double", zero="0.0f" if single else "0.0",

@@ -300,7 +300,7 @@ class _Iter(ca.Callback):
 
 
 def tune(design: Design, plants=None, objective="ise_tip", slew: Slew | None = None,
-         req: Requirements | None = None, max_iter=200, refinements=3, progress=None):
+         req: Requirements | None = None, max_iter=500, refinements=3, progress=None):
     """Tune the design's gains; returns a :class:`TuneResult` (nominal plant first).
 
     ``success`` means IPOPT converged (:data:`SUCCESS`) *and* the result meets ``req`` on the
