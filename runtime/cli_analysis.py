@@ -34,6 +34,16 @@ def register(sub, common):
     mv.add_argument("--after", type=float, default=30.0, help="seconds after the maneuver")
     mv.add_argument("--dt", type=float, default=0.01)
     mv.add_argument("--out", default=None, help="PNG file")
+    ro = sub.add_parser("reduced", help="reduced-order transfer functions (pole-zero product, "
+                        "Taylor/Pade, modal truncation) against the exact one")
+    common(ro)
+    ro.add_argument("--output", default="tip", metavar="NAME")
+    ro.add_argument("--max-order", type=int, default=6)
+    ro.add_argument("--plot-order", type=int, default=4)
+    ro.add_argument("--band-modes", type=int, default=3,
+                    help="error band [w1/10, sqrt(w_M w_M+1)] covers the first M modes")
+    ro.add_argument("--points", type=int, default=600)
+    ro.add_argument("--out", default=None, help="folder for the PNG files")
 
 
 def cmd_pzmap(args):
@@ -101,4 +111,48 @@ def cmd_maneuver(args):
               f"{model.output_unit(output)} (gains {gains_named})")
 
 
-COMMANDS = {"pzmap": cmd_pzmap, "maneuver": cmd_maneuver}
+def cmd_reduced(args):
+    """Error vs order on the band [ω₁/10, √(ω_M ω_{M+1})] (M = --band-modes: the band holds
+    the first M modes), Bode overlay at one order on [ω₁/10, 2 ω_N] (N = --max-order)."""
+    import numpy as np
+    from . import reduced_order
+    from .cli import _model, _output, _solve
+    from .files import ensure_dir, prepare_out_dir
+    out_dir = prepare_out_dir(args.out) if args.out else None
+    args.method = "exact"
+    model, values, p = _model(args)
+    if model.electrical_states:
+        raise ConfigError("reduced-order TFs of the mechanical exact TF: without motors")
+    output = _output(model, args.output)
+    if not 1 <= args.plot_order <= args.max_order <= 12 or not 1 <= args.band_modes <= 12:
+        raise ConfigError("need 1 <= --plot-order <= --max-order <= 12, 1 <= --band-modes <= 12")
+    orders = list(range(1, args.max_order + 1))
+    w = model.omega(model.exact_roots(max(args.max_order, args.band_modes + 1), p), p)
+    M = args.band_modes
+    band = (w[0] / 10, float(np.sqrt(w[M - 1] * w[M])))
+    omega = np.logspace(np.log10(band[0]), np.log10(band[1]), args.points)
+    res = _solve("reduced-order study", values, reduced_order.study, model, output, p, orders,
+                 omega, args.input)
+    wide = np.logspace(np.log10(band[0]), np.log10(2 * w[args.max_order - 1]), args.points)
+    bode = _solve("reduced-order study", values, reduced_order.study, model, output, p,
+                  [args.plot_order], wide, args.input)
+    label = f"{output}/{args.input or model.inputs[0]}"
+    errors = {name: {n: res[name][n][1] for n in orders} for name in reduced_order.FORMS}
+    if out_dir is not None:
+        from .reduced_order_plots import plot_bode, plot_error
+        ensure_dir(out_dir)
+        unit = f"{model.output_unit(output)}/{model.input_unit(args.input or model.inputs[0])}"
+        plot_bode(out_dir / f"reduced_{output}_bode.png", bode, args.plot_order, label, unit)
+        plot_error(out_dir / f"reduced_{output}_error.png", res, orders, label, band)
+    if args.json:
+        print(json.dumps({"config": model.name, "output": output, "band": list(band),
+                          "errors_db": errors}))
+    else:
+        print(f"{model.name}: {label}, RMS magnitude error [dB] on {band[0]:.4g}-{band[1]:.4g} "
+              "rad/s")
+        print(f"{'n':>3} " + " ".join(f"{name:>20}" for name in errors))
+        for n in orders:
+            print(f"{n:>3} " + " ".join(f"{errors[name][n]:>20.4g}" for name in errors))
+
+
+COMMANDS = {"pzmap": cmd_pzmap, "maneuver": cmd_maneuver, "reduced": cmd_reduced}
