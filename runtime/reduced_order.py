@@ -64,13 +64,16 @@ def taylor_coefficients(model, output, p, m, input=None):
     return c.real, k, w1
 
 
-def product_form(model, output, n, p, input=None):
-    """H_n(iω) as a callable: K₀/sᵏ Π(1 − s²/z²)/Π(1 − s²/p²) with the first n poles/zeros."""
+def product_form(model, output, n, p, input=None, lam_zeros=None):
+    """H_n(iω) as a callable: K₀/sᵏ Π(1 − s²/z²)/Π(1 − s²/p²) with the first n poles/zeros
+    (``lam_zeros``: the zeros as complex λ, if already known; the first n are used)."""
     k, w1 = low_frequency_power(model, output, p, input)
     wa = 1e-3 * w1
     K0 = ((1j * wa) ** k * model.frequency_response([wa], output, p, input=input)[0]).real
     w_p = model.omega(model.exact_roots(n, p), p)
-    lam_z = model.zeros(output, n, p, input=input) if n else np.array([])
+    if lam_zeros is None:
+        lam_zeros = model.zeros(output, n, p, input=input) if n else np.array([])
+    lam_z = np.asarray(lam_zeros)[:n]
     c = float(model.omega(1.0, p)[0])              # ω = c λ^(power/2)
     power = model.meta["lambda_power"] / 2
     z2 = -(c * lam_z.astype(complex) ** power) ** 2          # s² at the zeros
@@ -84,7 +87,7 @@ def product_form(model, output, n, p, input=None):
                "zeros_s2": [[float(v.real), float(v.imag)] for v in z2]}
 
 
-def pade_form(model, output, n, p, input=None):
+def pade_form(model, output, n, p, input=None, **_):
     """H_n(iω) from the [n/n] Padé approximant in x = ω²/ω₁² of the Taylor series of g."""
     import warnings
     coef, k, w1 = taylor_coefficients(model, output, p, 2 * n, input)
@@ -99,7 +102,7 @@ def pade_form(model, output, n, p, input=None):
                "poles_rad_s": (w1 * np.sqrt(np.roots(den.coeffs).astype(complex))).tolist()}
 
 
-def modal_form(model, output, n, p, input=None):
+def modal_form(model, output, n, p, input=None, **_):
     modal = model.sibling("system_modes", n)
 
     def H(omega):
@@ -121,10 +124,11 @@ def study(model, output, p, orders, omega, input=None) -> dict:
     """Every form at every order on ``omega``: {"exact": H, form: {n: (H, error, info)}}."""
     exact = model.frequency_response(omega, output, p, input=input)
     out = {"omega": omega, "exact": exact}
+    lam_z = model.zeros(output, max(orders), p, input=input)       # once, for every order
     for name, form in FORMS.items():
         out[name] = {}
         for n in orders:
-            H, info = form(model, output, n, p, input)
+            H, info = form(model, output, n, p, input, lam_zeros=lam_z)
             Hn = H(omega)
             out[name][n] = (Hn, error(Hn, exact), info)
     return out
