@@ -23,7 +23,7 @@ def run_json(*argv, capsys):
 def loop():
     m = flexsym.load("satellite_pma", "system_modes", 4)
     ctrl = C.load_controller("pma_velocity")
-    P = C.make_plant(m, zeta=0.002, actuator=ctrl.input, regulator=ctrl.regulator)
+    P = C.make_plant(m, zeta=0.002, input=ctrl.input, regulator=ctrl.regulator)
     return m, ctrl, P, C.design(ctrl, P)
 
 

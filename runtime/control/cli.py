@@ -4,7 +4,7 @@
                  [--amplitude A --move-time T --horizon H] [--linear] [--out DIR] [--json]
     flexsym tune CONFIG --controller ... [--objective ise_tip+settling] [--min-margin 0.5]
                  [--min-damping 0.05] [--damping-bandwidth W] [--min-decay 0.1]
-                 [--robust M_tip=-50%,+50%] [--max-iter 200] [--save tuned.toml] [--out DIR]
+                 [--robust M_tip=-50%,+50%] [--max-iter 500] [--save tuned.toml] [--out DIR]
     flexsym export-c CONFIG --controller ... --out DIR [--prefix NAME] [--no-plant] [--steps N]
 
 All take the common options (--set, --param, --assume, --method, --modes, --json) and
@@ -79,7 +79,8 @@ def register(sub, common):
     t.add_argument("--objective", default="ise_tip",
                    help="sum of [weight*]term, terms: " + ", ".join(TERMS))
     t.add_argument("--min-margin", type=float, default=0.5,
-                   help="minimum |1 + L| over frequency (0.5: >= 6 dB, >= 29 deg)")
+                   help="minimum over frequency of abs(1 + L), the return difference (0.5: >= 6 dB, "
+                        ">= 29 deg)")
     t.add_argument("--min-damping", type=float, default=0.05,
                    help="minimum damping of every closed-loop pole below --damping-bandwidth")
     t.add_argument("--damping-bandwidth", type=float, default=None,
@@ -88,7 +89,8 @@ def register(sub, common):
                    help="every closed-loop mode decays at least as exp(-value t) [1/s]")
     t.add_argument("--robust", action="append", default=[], metavar="NAME=V1,V2|-50%,+50%",
                    help="also optimize over these parameter values (repeatable)")
-    t.add_argument("--max-iter", type=int, default=200)
+    t.add_argument("--max-iter", type=int, default=500,
+                   help="IPOPT iterations (the rig's voltage-input pd_tip takes ~230)")
     t.add_argument("--save", default=None, help="write the tuned controller as TOML")
     t.add_argument("--out", default=None, help="folder for before/after plots and result.json")
     e = sub.add_parser("export-c", help="C99 controller (+ plant) with harness, Makefile, CMake")
@@ -130,14 +132,15 @@ def _setup(args):
                       assumptions=assumptions(args.assume), progress=_progress)
     values = model.resolve_parameters(args.set_name, overrides(args.param))
     ctrl = load_controller(args.controller, ov)
-    plant = make_plant(model, model.params(values), zeta=zeta, actuator=ctrl.input,
+    plant = make_plant(model, model.params(values), zeta=zeta,
+                       input=getattr(args, "input", None) or ctrl.input,
                        regulator=ctrl.regulator)
     return model, values, plant, design(ctrl, plant)
 
 
-def _plant_like(model, params, d, zeta):
+def _plant_like(model, params, d, zeta, input=None):
     """Another plant of the same loop (robust tuning) at ``params``."""
-    return make_plant(model, params, zeta, actuator=d.plant.actuator,
+    return make_plant(model, params, zeta, input=input or d.ctrl.input,
                       regulator=d.ctrl.regulator)
 
 
@@ -242,7 +245,8 @@ def _robust_plants(args, values, model, zeta, d):
                 raise ConfigError(f"--robust: not a number: {tok!r}") from None
             val = number(val, f"--robust {name}")
             vals = model.resolve_parameters(args.set_name, {**values, name: val})
-            plants.append((f"{name}={val:g}", _plant_like(model, model.params(vals), d, zeta)))
+            plants.append((f"{name}={val:g}", _plant_like(model, model.params(vals), d, zeta,
+                                                                  args.input)))
     return plants
 
 

@@ -122,7 +122,10 @@ def export(design: Design, out_dir, prefix=None, plant=True, steps=400, amplitud
         torque_u = model.input_unit(P.actuator)
     else:
         excitation_doc = f"{_num(amplitude)} rad {profile} slew"
-        command, torque_u = "hub torque", model.unit_of("torque")
+        # the command's unit: torque, or volts for a motor-driven plant (P.command: its inputs)
+        command = "hub torque" if model.input_kind(P.actuator) == "torque" else \
+            f"command to {', '.join(P.command)} ({model.input_kind(P.actuator)})"
+        torque_u = model.input_unit(P.actuator)
     traj = reference_trajectory(P, real, steps, amplitude, profile, single, move_time, x0)
     num = (lambda v: _num(v, single))   # noqa: E731  (controller-side numbers)
     length_u = model.unit_of("length")

@@ -3,10 +3,13 @@ rigid-body reference state, the hub and tip outputs, rigid inertia J and first f
 
 Everything is read through the Model API (``output_kind``, ``state_space``, ``name``), so any
 configuration with one torque input, one rigid-body mode and a hub-angle output works for the
-tracking loops. A *regulator* (rate feedback) drives any input (``actuator``) and has no
-reference: its plant keeps only the states the actuator reaches (a prescribed hub angle is
-driven by the maneuver alone: its two states are cut, exactly, see :func:`reachable`), and the
-other inputs become disturbance columns ``Bw`` (a maneuver).
+tracking loops. With motors (first-order armature currents after (q, q̇) in the state) the
+command is a voltage: by default one command to every voltage input (all amplifiers fed the
+same signal, seed 000 App. F), limited to the amplifiers' linear range; ``input`` picks one
+input instead. A *regulator* (rate feedback) drives the input it names and has no reference:
+its plant keeps only the states the command reaches (a prescribed hub angle is driven by the
+maneuver alone: its two states are cut, exactly, see :func:`reachable`), and the other inputs
+become disturbance columns ``Bw`` (a maneuver).
 """
 from __future__ import annotations
 
@@ -34,11 +37,17 @@ class Plant:
     tip: str | None            # name of the tip-position output (None if absent)
     inertia: float             # rigid-body inertia seen by the torque (1 / lim s² θ/u); nan
     omega1: float              # first flexible frequency [rad/s]
-    actuator: str = ""         # the input the loop drives
+    u_limit: float | None = None   # the command's physical limit (amplifier range), if any
+    command: tuple = ()        # the model inputs the command drives
     Bw: np.ndarray | None = None   # the other inputs (disturbances), columns in model order
     keep: np.ndarray | None = None  # model states kept (regulator), None: all
     partial: tuple = ()        # outputs that read cut states (not available to the loop)
     omega_band: float | None = None   # regulator: fastest mode its gains target [rad/s]
+
+    @property
+    def actuator(self) -> str:
+        """The (first) model input the command drives."""
+        return self.command[0] if self.command else ""
 
     @property
     def nx(self):
@@ -66,7 +75,7 @@ class Plant:
 
     def disturbance_column(self, input_name) -> int:
         """Column of ``Bw`` of a model input other than the actuator."""
-        names = [n for n in self.model.inputs if n != self.actuator]
+        names = [n for n in self.model.inputs if n not in self.command]
         if input_name not in names:
             raise ConfigError(f"{input_name!r} is not a disturbance input of the loop "
                               f"(actuator {self.actuator!r}; others: {', '.join(names)})")
@@ -87,26 +96,40 @@ def reachable(A, B, tol=1e-13):
         seen = nxt
 
 
-def make_plant(model, params=None, zeta=0.01, actuator=None, regulator=False) -> Plant:
-    """The plant of a loop on ``actuator`` (an input name; default the first torque).
-    ``regulator``: no rigid-body reference (see the module docstring)."""
+def _command(model, input):
+    """Columns of the model's B the one command drives: a named input, else every voltage
+    input of a model with motors, else the first torque."""
+    if input is not None:
+        return [model.input_index(input)]
+    if model.electrical_states:
+        cols = [i for i, n in enumerate(model.inputs) if model.input_kind(n) == "voltage"]
+        if cols:
+            return cols
+    torques = [i for i, name in enumerate(model.inputs) if model.input_kind(name) == "torque"]
+    if not torques:
+        raise ConfigError(f"{model.name} has no torque input: these controllers drive one")
+    return torques[:1]
+
+
+def make_plant(model, params=None, zeta=0.01, input=None, regulator=False) -> Plant:
+    """The plant of a loop whose command drives ``input`` (default: every voltage input of a
+    model with motors, else the first torque). ``regulator``: no rigid-body reference (see
+    the module docstring)."""
+    from ..electromechanical import limits
     p = model.params(params)
     try:
         A, B, C, _D = model.state_space(p, zeta=zeta)
     except ValueError as exc:   # e.g. a method the configuration does not derive
         raise ConfigError(f"{model.name} ({model.method}): {exc}") from None
-    if actuator is None:
-        torques = [i for i, name in enumerate(model.inputs)
-                   if model.input_kind(name) == "torque"]
-        if not torques:
-            raise ConfigError(f"{model.name} has no torque input: these controllers drive one "
-                              f"(a controller's `input` names another)")
-        actuator = model.inputs[torques[0]]
-    ja = model.input_index(actuator)
-    Bw = np.delete(B, ja, axis=1)
-    B = B[:, ja:ja + 1]
+    cols = _command(model, input)
+    others = [j for j in range(B.shape[1]) if j not in cols]
+    Bw = B[:, others]
+    B = B[:, cols].sum(axis=1, keepdims=True)   # one command; other inputs are disturbances
+    lim = [v for j, v in limits(model, p).items() if j in cols]
+    command = tuple(model.inputs[j] for j in cols)
     if regulator:
-        return _regulator_plant(model, p, zeta, A, B, C, Bw, actuator)
+        return _regulator_plant(model, p, zeta, A, B, C, Bw, command,
+                                min(lim) if lim else None)
     kinds = {o: model.output_kind(o) for o in model.outputs}
     hubs = [o for o in model.outputs if kinds[o] == "hub_angle"]
     tips = [o for o in model.outputs if kinds[o] == "tip_position"]
@@ -114,10 +137,11 @@ def make_plant(model, params=None, zeta=0.01, actuator=None, regulator=False) ->
         raise ConfigError(f"{model.name} has no hub_angle output: controllers need one")
     hub = hubs[0]
     ih = model.outputs.index(hub)
-    # x = (q, q'): the stiffness block S = A[n:, :n] (= -M⁻¹K) has the rigid rotation as its
-    # null vector and -ω² as its other eigenvalues
-    n = A.shape[0] // 2
-    S = A[n:, :n]
+    # x = (q, q', currents): the stiffness block S = A[n:2n, :n] (= -M⁻¹K) has the rigid
+    # rotation as its null vector and -ω² as its other eigenvalues
+    ne = len(model.electrical_states)
+    n = (A.shape[0] - ne) // 2
+    S = A[n:2 * n, :n]
     w2, V = np.linalg.eig(-S)
     order = np.argsort(np.abs(w2))
     w2, V = w2[order], V[:, order]
@@ -126,22 +150,24 @@ def make_plant(model, params=None, zeta=0.01, actuator=None, regulator=False) ->
                           f"(smallest stiffness eigenvalues {abs(w2[0]):.3g}, "
                           f"{abs(w2[1]) if len(w2) > 1 else 0:.3g})")
     q = np.real(V[:, 0])
-    x_ref = np.r_[q, np.zeros(n)]
+    x_ref = np.r_[q, np.zeros(n + ne)]
     if abs(C[ih] @ x_ref) < 1e-12 * np.max(np.abs(C[ih])) * np.max(np.abs(q)):
         raise ConfigError(f"{model.name}: the rigid mode does not move output {hub!r}")
     x_ref = x_ref / (C[ih] @ x_ref)
     x_ref[np.abs(x_ref) < 1e-14 * np.max(np.abs(x_ref))] = 0.0
     y_ref = C @ x_ref
     omega1 = float(np.sqrt(abs(w2[1].real)))
-    # rigid inertia from the low-frequency asymptote of θ/u
-    s0 = 1j * omega1 * 1e-4
+    # rigid inertia from the low-frequency asymptote of θ/u (with motors, the back-emf damps
+    # the rigid motion: read |s² θ/u| a decade below ω1, above the back-emf pole)
+    s0 = 1j * omega1 * (0.1 if ne else 1e-4)
     g = (C[ih] @ np.linalg.solve(s0 * np.eye(len(A)) - A, B[:, 0])).item()
-    inertia = float(1.0 / (g * s0 ** 2).real)
+    inertia = float(1.0 / abs(g * s0 ** 2)) if ne else float(1.0 / (g * s0 ** 2).real)
     return Plant(model, p, zeta, A, B, C, list(model.outputs), x_ref, y_ref, hub,
-                 tips[0] if tips else None, inertia, omega1, actuator, Bw)
+                 tips[0] if tips else None, inertia, omega1, min(lim) if lim else None,
+                 command, Bw)
 
 
-def _regulator_plant(model, p, zeta, A, B, C, Bw, actuator):
+def _regulator_plant(model, p, zeta, A, B, C, Bw, command, u_limit):
     keep = reachable(A, B)
     cut = ~keep
     scale = np.abs(C).max(axis=1, initial=0.0)
@@ -151,15 +177,15 @@ def _regulator_plant(model, p, zeta, A, B, C, Bw, actuator):
     ev = np.linalg.eigvals(A)
     osc = np.abs(ev[ev.imag > 1e-9])
     if len(osc) == 0:
-        raise ConfigError(f"{model.name}: input {actuator!r} reaches no oscillatory mode")
+        raise ConfigError(f"{model.name}: input {command[0]!r} reaches no oscillatory mode")
     kinds = {o: model.output_kind(o) for o in model.outputs}
     hubs = [o for o in model.outputs if kinds[o] == "hub_angle" and o not in partial]
     tips = [o for o in model.outputs if kinds[o] == "tip_position" and o not in partial]
     n = A.shape[0]
     return Plant(model, p, zeta, A, B, C, list(model.outputs), np.zeros(n),
                  np.zeros(len(model.outputs)), hubs[0] if hubs else None,
-                 tips[0] if tips else None, math.nan, float(np.min(osc)), actuator, Bw,
-                 np.flatnonzero(keep), partial)
+                 tips[0] if tips else None, math.nan, float(np.min(osc)), u_limit, command,
+                 Bw, np.flatnonzero(keep), partial)
 
 
 def rate_residues(plant, output):

@@ -53,7 +53,7 @@ def maneuver_samples(plant, name, ts, horizon):
                           f"({t_end:g} s)")
     N = int(round(horizon / ts))
     t = np.arange(N + 1) * ts
-    cols = [plant.model.input_index(n) for n in plant.model.inputs if n != plant.actuator]
+    cols = [plant.model.input_index(n) for n in plant.model.inputs if n not in plant.command]
     d = np.array([u((k + 0.5) * ts)[cols] for k in range(N + 1)])
     return t, d, t_end
 

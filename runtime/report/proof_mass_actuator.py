@@ -135,7 +135,7 @@ def section_gains(c: Context):
     rows = []
     for n in GAIN_TABLE_MODES:
         m = c.model("system_modes", n)
-        P = C.make_plant(m, zeta=ZETA, actuator=ctrl.input, regulator=True)
+        P = C.make_plant(m, zeta=ZETA, input=ctrl.input, regulator=True)
         d = C.design(ctrl, P)
         formula = dict(d.gains)
         z1, _zmin, _chk = _achieved(P, d.realize())
