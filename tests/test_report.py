@@ -8,6 +8,36 @@ from flexsym.runtime import report
 from flexsym.runtime.report import write_report
 
 
+def assert_tables_render(md: str):
+    """Every pipe table of the Markdown renders in CommonMark + GFM tables (markdown-it-py):
+    as many tables as the source has, and every source row has exactly the header's cells (a
+    bare | in a cell would split it, and GFM silently drops the excess cells)."""
+    from markdown_it import MarkdownIt
+    tokens = MarkdownIt("commonmark").enable("table").parse(md)
+    rendered = sum(1 for t in tokens if t.type == "table_open")
+    lines = md.splitlines()
+    tables = 0
+    for k in range(1, len(lines)):
+        if re.fullmatch(r"\|(-+\|)+", lines[k].replace(":", "")) and lines[k - 1].startswith("|"):
+            tables += 1
+            width = lambda row: len(re.split(r"(?<!\\)\|", row.strip())) - 2   # noqa: E731
+            n = width(lines[k - 1])
+            j = k + 1
+            while j < len(lines) and lines[j].startswith("|"):
+                assert width(lines[j]) == n, f"table {tables}, row {lines[j][:60]!r}: " \
+                    f"{width(lines[j])} cells, header {n}"
+                j += 1
+    assert rendered == tables > 0
+
+
+def test_table_check_catches_a_bare_bar():
+    good = "| a | b |\n|---|---|\n| 1 | 2 |\n"
+    assert_tables_render(good)
+    bad = "| a | \\|x\\| |\n|---|---|\n| 1 | |2| |\n"
+    with pytest.raises(AssertionError):
+        assert_tables_render(bad)
+
+
 @pytest.fixture(scope="module")
 def driveline_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("rep_driveline")
@@ -17,6 +47,7 @@ def driveline_report(tmp_path_factory):
 
 def test_driveline_report_sections_and_plots(driveline_report):
     out, md = driveline_report
+    assert_tables_render(md)
     for heading in ("## 1. Table 2", "## 2. Table 1", "## 3. Eigenvalues vs R_a and R_b",
                     "## 4. FEM cross-check", "## 5. Mode shapes"):
         assert heading in md
@@ -74,6 +105,7 @@ def test_hub_beam_report(tmp_path):
     for heading in ("## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7.", "## 8."):
         assert heading in text
     assert "Section failed" not in text
+    assert_tables_render(text)
     assert "fall *below* the exact" in text          # Appendix C, explained
     assert "below exact" in text                     # Appendix B, the printed convention
     for png in ("convergence.png", "step.png", "bode.png", "fundamental_vs_R.png",
@@ -95,6 +127,7 @@ def test_satellite_report(tmp_path):
                             text).group(1))
     assert worst < 3e-5
     assert "Largest relative difference between the two masses: 0" in text
+    assert_tables_render(text)
     rows = [r for r in text.splitlines() if re.match(r"\| [2-7] \| [1-6] \|", r)]
     assert len(rows) == 6
     for r in rows:
