@@ -50,6 +50,8 @@ def write_report(config_name: str, out_dir: str, progress=print) -> Path:
     c = context(config_name, out, progress)
     parts = [f"# flexsym report: {config_name}\n\nAll values computed by flexsym "
              f"(flexsym {flexsym.__version__}).\n"]
+    if getattr(context, "PREAMBLE", ""):
+        parts.append(context.PREAMBLE + "\n")
     failed = []
     for title, fn in sections:
         ts = time.time()

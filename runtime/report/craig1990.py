@@ -45,6 +45,11 @@ def _paper_state_order(k):
 
 
 class Context(BaseContext):
+    PREAMBLE = ("Source: Craig, Mattice & Coleman (1990), the flexible arm on a motor-driven hub "
+                "of the laboratory rig (seed 000). Symbols: λ the beam's dimensionless "
+                "wavenumber, ω = λ² √(EI/ρAL⁴) [rad/s]; θ the hub angle [rad], y(L) = (R + L)θ + "
+                "w(L) the tip [in]; u the hub torque [lbf·in]; R hub radius, J hub inertia, E, ρ, "
+                "d, L the round aluminium beam (US customary units, lbf·in·s).")
     def __init__(self, config_name, out_dir, progress):
         super().__init__(config_name, out_dir, progress)
         self.p = self.exact.params()
@@ -59,8 +64,9 @@ def section_exact(c: Context):
     tipz = m.zeros("tip", k, p)
     c.lam_cantilever = cant
     s = "## 1. Exact roots (Appendix A parameters)\n\n"
-    s += "Parameters: " + ", ".join(f"{n} = {_g(v)}" for n, v in
-                                   zip(m.parameter_names, p)) + "\n\n"
+    units = m.parameter_units()
+    s += "Parameters: " + ", ".join(f"{n} = {_g(v)}" + (f" {units[n]}" if units.get(n) else "")
+                                   for n, v in zip(m.parameter_names, p)) + "\n\n"
     rows = []
     fc, fs = _hz(m, cant, p), _hz(m, c.lam_exact, p)
     for i in range(k):

@@ -26,6 +26,11 @@ SWEEP_K = 5
 
 
 class Context(BaseContext):
+    PREAMBLE = ("Source: Kural & Ozkaya (2001), rotor – torsion shaft – hub – beam – payload "
+                "(seed 001). Symbols: λ the beam wavenumber, η = √β λ² the shaft's, β = R_b/(3 "
+                "R_c); the groups R_a … R_f, r̄ are the paper's dimensionless ratios (set "
+                "`table2` is given in them: frequencies are then in units of the set's time "
+                "scale); μ = J_s/J_D the shaft-to-disk inertia ratio of Table 1.")
     def __init__(self, config_name, out_dir, progress):
         super().__init__(config_name, out_dir, progress)
         self._rigid = None
@@ -101,6 +106,23 @@ def section_table1(c: Context):
           "model (assumption `lumped_shaft`, method `lumped`).\n\n")
     s += _table(["μ = J_s/J_D", "exact η₁", "lumped η̃", "error %"],
                 [[mu, exact1[i], lumped[i], _g(err[i], 4)] for i, mu in enumerate(TABLE1_MU)])
+    mus = np.array(TABLE1_MU, float)
+    two_mass = float(np.max(np.abs(lumped ** 2 - (1 + mus))))
+    flip = np.flatnonzero(np.sign(err[:-1]) != np.sign(err[1:]))
+    cross = ""
+    if len(flip):
+        k = int(flip[0])          # log-linear interpolation of the sign change
+        f = err[k] / (err[k] - err[k + 1])
+        cross = f" The two agree near μ ≈ {_g(mus[k] * (mus[k + 1] / mus[k]) ** f, 3)}."
+    s += ("\nWhy the lumped error runs from "
+          f"{_g(err.min(), 3)} % to {_g(err.max(), 3)} %: the lumped model is two inertias on "
+          "one spring (the shaft's J_s at the rotor end, k = G I_s/L_s), so η̃² = 1 + μ "
+          f"(here to {_g(two_mass, 2)}). With a heavy disk (μ → 0) the disk holds its end "
+          "still and the distributed shaft tends to the clamped–free value π/2 while η̃ → 1 "
+          f"(error → 1 − 2/π = {_g(100 * (1 - 2 / math.pi) * -1, 3)} %); with a light disk "
+          "(μ → ∞) the distributed shaft tends to the free–free value π while η̃ grows as √μ."
+          f"{cross} A lumped shaft is a model of the first mode only where the shaft's own "
+          "inertia is small against the disk's.\n")
     return s
 
 

@@ -27,6 +27,11 @@ DAMPING_TARGET_DECAY = 0.03      # 1/s: what ζ = 0.05 on the 0.7 rad/s suspensi
 
 
 class Context(BaseContext):
+    PREAMBLE = ("Source: seed 002, active vibration control of a flexible satellite by a "
+                "proof-mass actuator. Symbols: θ the hub (satellite) angle [rad], the maneuver "
+                "θ̈(t) [rad/s²]; w(x, t) the beam deflection in the hub frame [m], w(L) the "
+                "paper's y(L); v the proof-mass stroke [m]; u the PMA motor force [N]; M the tip "
+                "mass, μ = M/ρAL; λ the wavenumber, ω = λ² √(EI/ρAL⁴) [rad/s]; ζ damping ratios.")
     def __init__(self, config_name, out_dir, progress):
         super().__init__(config_name, out_dir, progress)
         self.p = self.exact.params()
