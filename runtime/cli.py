@@ -195,15 +195,11 @@ def cmd_bode(args):
     if not np.all(np.isfinite(H)):
         raise SolverError(f"frequency response is not finite at {_point(values)}")
     if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(7, 4))
-        ax.semilogx(w, 20 * np.log10(np.abs(H)))
-        ax.set_xlabel("omega [rad/s]")
-        ax.set_ylabel(f"|{args.output}/u| [dB]")
-        ax.grid(True, which="both", alpha=0.3)
-        save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
+        from . import plots
+        o, i = _output(model, args.output), args.input or model.inputs[0]
+        plots.bode(out, w, {model.method: H}, f"{model.name}: {o}/{i} ({model.method}, "
+                   f"ζ = {args.zeta:g})", f"{model.output_unit(o)}/({model.input_unit(i)})",
+                   f"{o}/{i}")
     if args.json:
         print(json.dumps({"omega": w.tolist(), "re": H.real.tolist(), "im": H.imag.tolist()}))
     elif not args.out:

@@ -306,7 +306,7 @@ def cmd_tune(args):
         plot_slews(o / "slew.png", P, [("initial", tr0), ("tuned", tr1)],
                    f"{model.name}: {real.name} tuned on {args.objective}",
                    d.outputs if d.ctrl.regulator else None)
-        plot_poles(o / "poles.png", closed_loop(P, real0), cl)
+        plot_poles(o / "poles.png", closed_loop(P, real0), cl, real.ts)
         (o / "result.json").write_text(json.dumps(out, indent=1))
     if args.json:
         print(json.dumps(out))

@@ -158,17 +158,7 @@ def _plot_regulation(path, P, series, title, outputs, plt):
     plt.close(fig)
 
 
-def plot_poles(path, cl0, cl1):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5, 5))
-    th = np.linspace(0, 2 * np.pi, 400)
-    ax.plot(np.cos(th), np.sin(th), "k", lw=0.6)
-    ax.plot(cl0.poles.real, cl0.poles.imag, "x", label="initial")
-    ax.plot(cl1.poles.real, cl1.poles.imag, "o", mfc="none", label="tuned")
-    ax.set_aspect("equal")
-    ax.legend()
-    ax.set_title("closed-loop poles (z)")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+def plot_poles(path, cl0, cl1, ts=None):
+    """z-plane poles of the initial and tuned loops (:func:`flexsym.runtime.plots.z_poles`)."""
+    from ..plots import z_poles
+    z_poles(path, {"initial": cl0.poles, "tuned": cl1.poles}, ts=ts)
