@@ -112,7 +112,8 @@ def build_parser():
         extension.register(sub, _common)
     for verb, verb_parser in sub.choices.items():   # one set of range checks for every verb
         options.add_numeric_types(verb, verb_parser)
-    return parser
+    from .cli_help import teach
+    return teach(parser)
 
 
 def _extensions():

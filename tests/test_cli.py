@@ -43,3 +43,20 @@ def test_apparatus_set_and_other_verbs(tmp_path):
     run("bode", "hub_beam", "--out", str(tmp_path / "b.png"))
     run("simulate", "hub_beam", "--method", "fem", "--modes", "6", "--out", str(tmp_path / "s.png"))
     assert (tmp_path / "b.png").stat().st_size > 1000 and (tmp_path / "s.png").stat().st_size > 1000
+
+
+def test_every_verb_and_option_has_help_and_examples():
+    """Help that teaches: every option has a help text, every verb an epilog with two
+    examples that name a committed configuration; --version prints the version."""
+    import argparse
+    from flexsym.runtime.cli import build_parser, main
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for verb, sp in sub.choices.items():
+        bare = [a.dest for a in sp._actions if not a.help and a.dest != "help"]
+        assert not bare, f"{verb}: options without help {bare}"
+        assert sp.epilog and sp.epilog.count("\n  flexsym ") >= 2, verb
+        assert "{" not in sp.epilog, verb
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
