@@ -103,6 +103,8 @@ def check_method_value(method: str, key: str, value) -> None:
 
 
 def check_value(name: str, value, spec: ParameterSpec) -> float:
+    """A parameter value against its ParameterSpec (finite, sign/constraint), else a one-line
+    ConfigError."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"parameter {name}: value must be a number, got {value!r}")
     v = float(value)
@@ -117,6 +119,8 @@ def check_value(name: str, value, spec: ParameterSpec) -> float:
 
 @dataclass(frozen=True)
 class ComponentDecl:
+    """One ``[components.<name>]`` table: its type, parameter roles -> parameter names, ``when``
+    flag and options."""
     name: str
     type: str
     params: dict  # role -> parameter name
@@ -126,6 +130,8 @@ class ComponentDecl:
 
 @dataclass
 class Configuration:
+    """A validated configuration: components, assumptions, inputs, outputs, parameter sets
+    (canonical units), methods, maneuvers, reference data."""
     name: str
     description: str
     components: dict            # all declared components (name -> ComponentDecl)
@@ -151,6 +157,7 @@ class Configuration:
 
     @property
     def active_components(self) -> list[ComponentDecl]:
+        """The components whose ``when`` holds under the assumptions."""
         return [c for c in self.components.values() if self.holds(c.when)]
 
     def _active(self, table: dict) -> dict:
@@ -173,6 +180,7 @@ class Configuration:
 
     @property
     def active_outputs(self) -> dict:
+        """The outputs whose ``when`` holds under the assumptions."""
         return self._active(self.outputs)
 
     @property
@@ -187,6 +195,7 @@ class Configuration:
         return names
 
     def method_option(self, method: str, key: str, default):
+        """A method's option (e.g. fem elements) from ``[methods]``, else its default."""
         return self.methods.get(method, {}).get(key, default)
 
     def canonical(self) -> dict:
@@ -239,6 +248,7 @@ class Configuration:
         return self.parameter_contract().resolve(set_name, overrides)
 
     def group_names(self) -> list[str]:
+        """Names of the dimensionless groups, when the configuration declares them."""
         return [g.name for g in self.scaling.groups] if self.scaling else []
 
     def groups(self, set_name: str | None = None, overrides: dict | None = None) -> dict:
@@ -246,6 +256,7 @@ class Configuration:
         return self.parameter_contract().group_values(set_name, overrides)
 
     def units(self, set_name: str | None = None) -> dict[str, str]:
+        """{parameter: canonical unit} of a set."""
         set_name = set_name or self.default_set
         return {k: u for k, (_v, u) in self.parameter_sets[set_name].items()}
 
@@ -350,6 +361,7 @@ def find_config(name_or_path: str) -> Path:
 
 
 def load_config(name_or_path: str, assumptions: dict | None = None) -> Configuration:
+    """Read, validate and return a configuration by name or path (assumption overrides applied)."""
     path = find_config(name_or_path)
     try:
         if path.stat().st_size > MAX_CONFIG_BYTES:

@@ -25,6 +25,8 @@ def quantity_units(units: dict) -> dict:
 
 
 def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
+    """The contract (generated/<name>/metadata.json) of a derivation: parameters, sets, units,
+    inputs, outputs, coordinates, fields, methods and why others do not apply, the FEM rule."""
     specs = cfg.param_specs
     sets = {}
     for sname, table in sorted(cfg.parameter_sets.items()):

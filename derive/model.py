@@ -34,6 +34,8 @@ class FunctionSpec:
 
 @dataclass
 class Derivation:
+    """Everything derived for one configuration: parameters, the assembled system, equations of
+    motion, exact and Ritz models, the FunctionSpecs to print and the metadata."""
     config: Configuration
     parameters: list          # names, order of p
     param_symbols: list
@@ -62,6 +64,8 @@ def _stack(rows: dict, width: int) -> sp.Matrix:
 
 
 def derive_configuration(cfg: Configuration) -> Derivation:
+    """Derive ``cfg`` by every method (Hamilton's principle, exact, assumed modes, FEM, lumped);
+    derivation errors become one-line ConfigErrors."""
     try:
         return _derive(cfg)
     except ValueError as exc:

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Group:
+    """A dimensionless group: its name, its expression in the physical parameters and its
+    constraint."""
     name: str
     constraint: str   # positive | nonnegative
     doc: str
@@ -54,6 +56,7 @@ class Driveline:
             raise ValueError("driveline groups need a beam with section = 'general'")
 
     def to_physical(self, g: dict) -> dict:
+        """Physical parameter values of a point given in the groups (the free scales set to 1)."""
         b, s = self.beam, self.shaft
         return {b["modulus"]: 1.0, b["second_moment"]: 1.0, b["density"]: 3.0, b["area"]: 1.0,
                 b["length"]: 1.0, s["shear_modulus"]: 1.0 / g["R_b"], s["polar_moment"]: 1.0,
@@ -63,6 +66,7 @@ class Driveline:
                 self.tip["mass"]: 3.0 * g["R_f"]}
 
     def to_groups(self, v: dict) -> dict:
+        """The groups of physical parameter values."""
         b, s = self.beam, self.shaft
         rhoA = v[b["density"]] * v[b["area"]]
         EI = v[b["modulus"]] * v[b["second_moment"]]
@@ -83,6 +87,7 @@ class Driveline:
 
     @staticmethod
     def sqrt_beta(g):
+        """√β = √(R_b/(3 R_c)), the shaft-to-beam wavenumber scale (η = √β λ²)."""
         return math.sqrt(Driveline.beta(g))
 
 

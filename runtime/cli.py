@@ -31,6 +31,7 @@ from .files import prepare_out_dir, prepare_out_file, save_figure_atomic
 
 
 class UsageError(Exception):
+    """A command-line misuse: one-line error, exit status 2."""
     pass
 
 
@@ -57,6 +58,8 @@ def _common(sp):
 
 
 def build_parser():
+    """The ``flexsym`` argument parser: every verb (the extension modules' too), range checks, help
+    and examples."""
     parser = _Parser(prog="flexsym", description="flexible beams on moving rigid bodies")
     parser.add_argument("--version", action="version", version=cli_args.version())
     sub = parser.add_subparsers(dest="verb", required=True, parser_class=_Parser)
@@ -126,6 +129,8 @@ def _extensions():
 
 
 def cmd_eig(args):
+    """``flexsym eig``: the first k roots λ and natural frequencies ω [rad/s] (Hz) by the chosen
+    method; ``--verify`` cross-checks the exact root count against an FEM."""
     model, values, p = _model(args)
     if model.meta["lambda_power"] is None:          # rigid bodies and springs only
         omega = _solve("natural frequencies", values, model.natural_frequencies, args.k, p)
@@ -161,6 +166,7 @@ def cmd_eig(args):
 
 
 def cmd_zeros(args):
+    """``flexsym zeros``: transmission zeros of an output/input pair as complex λ (first quadrant)."""
     model, values, p = _model(args)
     z = _solve("zeros", values, model.zeros, _output(model, args.output), args.k, p,
                input=args.input)
@@ -173,6 +179,8 @@ def cmd_zeros(args):
 
 
 def cmd_modes(args):
+    """``flexsym modes``: unit-modal-mass system modes (rigid mode first) with their outputs and
+    inputs."""
     args.method = "system_modes"
     model, values, p = _model(args)
     modes = _solve("mode shapes", values, model.mode_shapes, args.k, p)
@@ -188,6 +196,8 @@ def cmd_modes(args):
 
 
 def cmd_bode(args):
+    """``flexsym bode``: frequency response of an output to an input on a log grid [rad/s] (PNG:
+    magnitude and phase)."""
     out = prepare_out_file(args.out) if args.out else None
     model, values, p = _model(args)
     w = np.logspace(np.log10(args.wmin), np.log10(args.wmax), args.points)
@@ -210,6 +220,7 @@ def cmd_bode(args):
 
 
 def cmd_simulate(args):
+    """``flexsym simulate``: the time response (see :mod:`flexsym.runtime.cli_simulate`)."""
     from .cli_simulate import cmd_simulate as simulate
     return simulate(args)
 
@@ -235,6 +246,7 @@ def _vary(text):
 
 
 def cmd_sweep(args):
+    """``flexsym sweep``: eigenvalues over a parameter range, branches tracked by MAC (CSV, PNG)."""
     from .model import Model
     from .sweep import sweep
     if args.method != "exact" or args.modes is not None:
@@ -283,6 +295,7 @@ def cmd_sweep(args):
 
 
 def cmd_generate(args):
+    """``flexsym generate``: regenerate generated/ from derive/configs (``--check``: drift only)."""
     from ..derive.config import CONFIG_DIR, load_config
     from ..templates import codegen
     if args.check:
@@ -310,6 +323,7 @@ def cmd_generate(args):
 
 
 def cmd_report(args):
+    """``flexsym report``: the configuration's report family as Markdown + PNG in one folder."""
     from .report import write_report
     from .files import ensure_dir, move_into
     from .model import Model
@@ -342,6 +356,8 @@ COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_
 
 
 def main(argv=None) -> int:
+    """Run the CLI on ``argv``; returns the exit status (0 ok, 1 failed check or solver, 2 bad
+    input)."""
     try:
         args = build_parser().parse_args(argv)
         options.check_args(args)

@@ -19,6 +19,7 @@ from .errors import ConfigError
 
 
 def register(sub, common):
+    """Add the pzmap, maneuver and reduced verbs, and the maneuver options of ``simulate``."""
     pz = sub.add_parser("pzmap", help="pole-zero map of an exact transfer function (s-plane)")
     common(pz)
     pz.add_argument("--output", default="tip", metavar="NAME")
@@ -57,6 +58,7 @@ def register(sub, common):
 
 
 def cmd_pzmap(args):
+    """``flexsym pzmap``: poles and zeros of an exact transfer function in the s-plane (PNG, JSON)."""
     from . import pole_zero
     from .cli import _model, _output, _overrides
     model, values, p = _model(args)
@@ -77,6 +79,8 @@ def cmd_pzmap(args):
 
 
 def cmd_maneuver(args):
+    """``flexsym maneuver``: the response to a named maneuver, open loop or under rate feedback
+    (exact ZOH), residual vibration."""
     from . import feedback, maneuver
     from .cli import _model, _overrides
     if args.method == "exact":

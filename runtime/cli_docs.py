@@ -10,6 +10,7 @@ from __future__ import annotations
 
 
 def register(sub, common):
+    """Add the ``docs`` verb."""
     d = sub.add_parser("docs", help="build the documentation site into --out/html (Sphinx)",
                        epilog="examples:\n  flexsym docs\n  flexsym docs --out /tmp/site",
                        formatter_class=__import__("argparse").RawDescriptionHelpFormatter)
@@ -18,6 +19,7 @@ def register(sub, common):
 
 
 def cmd_docs(args):
+    """``flexsym docs``: render and build the site (Sphinx -W)."""
     from ..templates.docs import build
     from .cli import _progress
     html = build(args.out, progress=_progress)

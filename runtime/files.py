@@ -125,6 +125,8 @@ def write_bytes_atomic(path, data: bytes) -> Path:
 
 
 def write_text_atomic(path, text: str) -> Path:
+    """Write text to a temporary file beside ``path`` and replace it (readers never see half a
+    file)."""
     return write_bytes_atomic(path, text.encode("utf-8"))
 
 

@@ -82,6 +82,7 @@ def committed(name: str) -> Path:
 
 
 def read_metadata(folder: Path) -> dict:
+    """metadata.json of a generated folder, checked against its schema version."""
     path = Path(folder) / "metadata.json"
     try:
         return json.loads(path.read_text())
@@ -257,4 +258,5 @@ def handle(lib: str, prefix: str) -> ctypes.CDLL:
 
 @lru_cache(maxsize=None)
 def external(lib: str, function: str) -> ca.Function:
+    """A casadi.external Function of the compiled library (the generated C, loaded once)."""
     return ca.external(function, lib)

@@ -49,6 +49,29 @@ def locate(config, assumptions=None, progress=None) -> Path:
 
 
 class Model:
+    """A generated configuration by one method (exact, assumed_modes, system_modes, fem, lumped).
+    
+    Parameters
+    ----------
+    config : str or Path
+        configuration name (the committed generated/<name>/), a TOML path, or a generated folder.
+    method : str
+        ``exact`` (transcendental boundary matrix), ``assumed_modes``, ``system_modes``, ``fem`` or
+        ``lumped``; what the configuration has is in ``meta['methods']``.
+    n : int, optional
+        modes (assumed/system modes) or elements per field (fem); default from the configuration.
+    backend : str
+        ``c`` (compiled once per input hash) or ``casadi``.
+    assumptions : dict, optional
+        flags to switch (a variant is generated on demand).
+    progress : callable, optional
+        receives one-line progress messages.
+    
+    Examples
+    --------
+    >>> m = flexsym.load(name)                        # doctest: +SKIP
+    >>> m.natural_frequencies(3)                      # rad/s  # doctest: +SKIP
+    """
     def __init__(self, config, method="exact", n=None, backend="compiled", assumptions=None,
                  progress=None):
         if method not in METHODS:
@@ -105,9 +128,11 @@ class Model:
             self.input_index(name)])
 
     def input_kind(self, name: str) -> str:
+        """Kind of an input (``torque``, ``force``, ``voltage``, ``prescribed_acceleration``)."""
         return self._input_entry(name)["kind"]
 
     def input_unit(self, name: str, set_name=None) -> str:
+        """Unit string of an input in a parameter set's unit system."""
         return self.unit_of(self._input_entry(name)["unit"], set_name)
 
     @property
@@ -120,10 +145,8 @@ class Model:
         return self.meta["outputs"][self.output_index(name)]["kind"]
 
     def output_unit(self, name: str, set_name=None) -> str:
+        """Unit string of an output in a parameter set's unit system."""
         return self.unit_of(self.meta["outputs"][self.output_index(name)]["unit"], set_name)
-
-    def input_unit(self, name: str, set_name=None) -> str:
-        return self.unit_of(self.meta["inputs"][self.input_index(name)]["unit"], set_name)
 
     def unit_of(self, quantity: str, set_name=None) -> str:
         """Unit of ``length``, ``torque``, ``force``, ``time`` or ``angle``."""
@@ -131,14 +154,17 @@ class Model:
 
     @property
     def parameter_sets(self) -> list:
+        """Names of the configuration's parameter sets."""
         return sorted(self.meta["parameter_sets"])
 
     @property
     def default_set(self) -> str:
+        """The parameter set used when none is named."""
         return self.meta["default_set"]
 
     @property
     def assumptions(self) -> dict:
+        """The assumption flags this model was generated with."""
         return dict(self.meta["assumptions"])
 
     def parameter_units(self, set_name=None) -> dict:
@@ -159,6 +185,7 @@ class Model:
         return self._parameters.group_values(set_name, overrides)
 
     def output_index(self, output) -> int:
+        """Row of an output in C (by name)."""
         if output not in self.outputs:
             raise ConfigError(f"unknown output {output!r} (known: {', '.join(self.outputs)})")
         return self.outputs.index(output)
@@ -166,6 +193,7 @@ class Model:
     _output_index = output_index
 
     def input_index(self, name=None) -> int:
+        """Column of an input in B (by name; None: the first input)."""
         if name is None:
             return 0
         if name not in self.inputs:
@@ -238,6 +266,8 @@ class Model:
         return np.sqrt(w2) * lam ** (self.meta["lambda_power"] / 2)
 
     def lam_from_omega(self, omega, p):
+        """λ of the reference field at frequencies ω [rad/s]: ω ∝ λ^lambda_power (λ⁴ ∝ ω² for a
+        beam)."""
         w2 = float(self.function("frequency")(1.0, p))
         return (np.abs(np.asarray(omega, float)) / np.sqrt(w2)) ** (2 / self.meta["lambda_power"])
 
@@ -287,7 +317,7 @@ class Model:
         if self.method in ("exact", "system_modes"):
             return self.omega(self.exact_roots(k, p), p)
         M, K = self.ritz(p)[:2]
-        w2 = flexible_eigenvalues(K, M)
+        w2 = modes.flexible_eigenvalues(K, M)
         if len(w2) < k:
             raise ConfigError(f"{self.method} with n = {self.n} has only {len(w2)} flexible modes")
         return np.sqrt(np.clip(w2[:k], 0.0, None))
@@ -327,9 +357,11 @@ class Model:
         return modes.mode_shapes(self, k or self.n or 4, self.params(params))
 
     def null_vector(self, lam, p):
+        """Null vector of the boundary matrix M(λ) at a root: the mode's coefficients."""
         return modes.null_vector(self, lam, p)
 
     def field_shape(self, lam, z, xi, p, field, derivative=0):
+        """Shape of a field of a mode on points ξ ∈ [0, 1] (exact basis)."""
         return modes.field_shape(self, lam, z, xi, p, field, derivative)
 
     def shape(self, mode, xi, params=None, derivative=0, field=None):
@@ -365,23 +397,6 @@ class Model:
         check_simulation(u, t, zeta)
         return simulation.simulate(self, u, np.asarray(t, float), self.params(params), zeta,
                                    x0, rtol, atol, saturate, friction_eps, nonlinear)
-
-
-def flexible_eigenvalues(K, M):
-    """ω² of K v = ω² M v without the rigid-body modes.
-
-    The rigid modes span the null space of K, found on the Jacobi-scaled K (stiffnesses of a
-    soft shaft and a stiff beam differ by many decades); the problem is then solved on the
-    M-orthogonal complement, so no rounding-level 'zero' can masquerade as a flexible mode."""
-    import scipy.linalg as sla
-    d = 1.0 / np.sqrt(np.abs(np.diag(K)) + np.abs(np.diag(M)) * 1e-300)
-    Ks = K * d[:, None] * d[None, :]
-    _, sv, vt = np.linalg.svd(Ks)
-    null = vt[sv < 1e-10 * sv[0]].T * d[:, None]          # back to the original coordinates
-    if null.shape[1]:
-        Q = sla.null_space((M @ null).T)
-        K, M = Q.T @ K @ Q, Q.T @ M @ Q
-    return np.sort(sla.eigh(K, M, eigvals_only=True))
 
 
 def load(config, method="exact", n=None, backend="compiled", assumptions=None, progress=None):

@@ -24,6 +24,8 @@ def gauss_legendre(n: int = 200):
 
 @dataclass
 class Mode:
+    """A unit-modal-mass system mode: λ, ω [rad/s], coefficients z, and the values of every output
+    and input work target in it."""
     lam: float
     omega: float
     z: np.ndarray          # exact-solution unknowns, unit modal mass (NaN for the rigid mode)
@@ -54,6 +56,8 @@ def _slice(model, field):
 
 
 def mode_shapes(model, k, p):
+    """The rigid mode(s) and the first k flexible modes of the exact model, unit modal mass (exact
+    shapes)."""
     meta = model.meta
     ref = meta["reference_field"]
     lams = model.exact_roots(k, p)
@@ -90,6 +94,7 @@ def mode_shapes(model, k, p):
 
 
 def shape(model, mode, xi, p, derivative=0, field=None):
+    """A mode's field shapes on ξ ∈ [0, 1] (dict field -> array)."""
     xi = np.atleast_1d(np.asarray(xi, float))
     field = field or model.meta["reference_field"]
     frame = model._mapped(f"mode_basis_{field}", len(xi))(xi.reshape(1, -1), 1.0, p)[1]
@@ -134,3 +139,20 @@ def modal_form(model, k, p, normalise=None):
                     "forcing": {i: g * c for i, g in md.inputs.items()},
                     "outputs": {o: v / c for o, v in md.outputs.items()}})
     return out
+
+
+def flexible_eigenvalues(K, M):
+    """ω² of K v = ω² M v without the rigid-body modes.
+
+    The rigid modes span the null space of K, found on the Jacobi-scaled K (stiffnesses of a
+    soft shaft and a stiff beam differ by many decades); the problem is then solved on the
+    M-orthogonal complement, so no rounding-level 'zero' can masquerade as a flexible mode."""
+    import scipy.linalg as sla
+    d = 1.0 / np.sqrt(np.abs(np.diag(K)) + np.abs(np.diag(M)) * 1e-300)
+    Ks = K * d[:, None] * d[None, :]
+    _, sv, vt = np.linalg.svd(Ks)
+    null = vt[sv < 1e-10 * sv[0]].T * d[:, None]          # back to the original coordinates
+    if null.shape[1]:
+        Q = sla.null_space((M @ null).T)
+        K, M = Q.T @ K @ Q, Q.T @ M @ Q
+    return np.sort(sla.eigh(K, M, eigvals_only=True))

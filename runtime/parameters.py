@@ -37,6 +37,7 @@ def parse_number(name: str, raw) -> float:
 
 
 def check_value(name: str, value: float, constraint: str, kind: str = "") -> float:
+    """A parameter value within its declared sign/constraint, else a one-line ConfigError."""
     what = f" ({kind})" if kind else ""
     if constraint == "positive" and value <= 0.0:
         raise ConfigError(f"parameter {name}{what} must be > 0, got {value:g}")
@@ -65,6 +66,7 @@ class Parameters:
         return set_name, dict(self.sets[set_name]["values"])
 
     def is_dimensionless(self, set_name=None) -> bool:
+        """Whether a set is given in the dimensionless groups."""
         _, values = self._set(set_name)
         return bool(self.groups) and bool(values) and set(values) <= set(self.groups)
 
@@ -113,9 +115,11 @@ class Parameters:
         return out
 
     def vector(self, values: dict):
+        """The parameter vector p (order of ``names``) of validated values."""
         return np.array([float(values[k]) for k in self.names])
 
     def units(self, set_name=None) -> dict:
+        """{parameter: unit string} of a set."""
         set_name, _ = self._set(set_name)
         return dict(self.sets[set_name]["units"])
 

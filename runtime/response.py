@@ -61,6 +61,8 @@ DAMPED_MODES = 40
 
 
 def frequency_response(model, omega, output, p, zeta=0.0, input_index=0):
+    """H(iω) of an output to an input: exact C M(λ)⁻¹ B (with modal damping, see the module
+    docstring) or the truncated state space."""
     oi = model.output_index(output)
     if model.method == "exact":
         omega = np.asarray(omega, float)

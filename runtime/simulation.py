@@ -69,6 +69,8 @@ def right_hand_side(model, p, zeta, xs, us, friction_eps=FRICTION_EPS, nonlinear
 
 def simulate(model, u, t, p, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12, saturate=True,
              friction_eps=FRICTION_EPS, nonlinear=True):
+    """Outputs at times t for inputs u (callable or samples), cvodes on the model's state space;
+    returns (t, y, x)."""
     nx_in = len(model.inputs)
     uk = input_samples(u, t, nx_in)
     if saturate:

@@ -24,6 +24,8 @@ SAMPLES = np.linspace(0.0, 1.0, 25)
 
 @dataclass
 class SweepResult:
+    """A sweep: parameter values, sorted roots, MAC-tracked branches and the MAC between
+    neighbouring points."""
     name: str
     values: np.ndarray          # the swept parameter
     sorted: np.ndarray          # (points, k) eigenvalues in ascending order
@@ -31,6 +33,7 @@ class SweepResult:
     mac: np.ndarray             # (points, k) MAC of each tracked branch with its predecessor
 
     def write_csv(self, path):
+        """Write values, sorted and tracked roots and MAC as CSV (atomic)."""
         k = self.sorted.shape[1]
         with open(path, "w", newline="") as fh:
             w = csv.writer(fh)
@@ -54,6 +57,7 @@ def mode_vectors(model, lams, p):
 
 
 def mac_matrix(A, B):
+    """Modal assurance criterion between two sets of mode vectors (columns)."""
     return np.abs(A @ B.T) ** 2 / np.outer(np.sum(A * A, 1), np.sum(B * B, 1))
 
 
@@ -76,6 +80,7 @@ def _worker_model(config, assumptions):
 
 
 def progress_bar(done, total, t0, label, stream=None):
+    """A one-line progress bar on stderr for long sweeps."""
     if done not in (1, total) and done % max(1, total // 20):
         return                     # about 20 updates per sweep
     stream = stream or sys.stderr  # the stream of the moment (it may have been replaced)

@@ -12,6 +12,8 @@ import numpy as np
 
 
 def zeros(model, output, k, p, input_index=0):
+    """Transmission zeros of an output/input pair: roots of the bordered boundary matrix, complex λ
+    sorted by modulus."""
     oi = model.output_index(output)
     fc = model.function("characteristic_complex")
     j = input_index

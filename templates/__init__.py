@@ -105,6 +105,8 @@ FILTERS = {"c_comment": c_comment, "c_str": c_str, "py_str": py_str, "py_doc": p
 
 
 def environment() -> jinja2.Environment:
+    """The Jinja environment on templates/ (StrictUndefined, trimmed blocks, the text filters for
+    configuration text)."""
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
         undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
@@ -114,6 +116,7 @@ def environment() -> jinja2.Environment:
 
 
 def render(template: str, **context) -> str:
+    """Render one template with a context."""
     return environment().get_template(template).render(**context)
 
 

@@ -31,10 +31,12 @@ class Hub(Component):
 
     @classmethod
     def parameter_roles(cls, assumptions, options):
+        """The hub's parameter roles under the assumptions (radius only with ``hub_radius``)."""
         return ["radius", "inertia"] if assumptions.get("hub_radius", True) else ["inertia"]
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add T = ½ J θ̇², the angle θ and the frame the beams ride (or a prescribed θ)."""
         theta = rotation("theta")
         system.add_coordinate(theta, decl.name)
         system.discrete_T += sym["inertia"] * sp.diff(theta, t) ** 2 / 2
@@ -43,12 +45,14 @@ class Hub(Component):
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
+        """The hub angle θ."""
         if kind != "hub_angle":
             return super().output(system, kind, decl, assumptions)
         return Output(kind, system.coordinate_of[decl.name], "angle")
 
     @classmethod
     def input(cls, system, kind, decl, assumptions, symbol):
+        """A torque on the hub (δW = u δθ), or the prescribed acceleration θ̈ = u."""
         theta = system.coordinate_of[decl.name]
         if kind == "torque":
             return Input(kind, symbol, {theta: 1}, "torque")

@@ -15,6 +15,8 @@ from .base import Component, Input, Output, ParameterSpec, rotation, t
 
 
 class ProofMass(Component):
+    """A proof-mass actuator at a beam tip: mass m on a spring k, stroke v, motor force between
+    mass and tip (seed 002)."""
     type_name = "proof_mass"
     stage = 70
     roles = {"mass": ParameterSpec("mass", doc="proof mass m"),
@@ -28,6 +30,7 @@ class ProofMass(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add T = ½ m (ẏ(L) + v̇)², V = ½ k v² and the stroke coordinate v."""
         port = system.ports.get(decl.options["on"], {})
         if "field" not in port:
             raise ValueError(f"{decl.name}: the proof mass needs a flexible beam to sit on")
@@ -41,6 +44,7 @@ class ProofMass(Component):
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
+        """The stroke v or the proof mass's position y(L) + v."""
         port = system.ports[decl.name]
         v, beam = port["stroke"], port["beam"]
         if kind == "stroke":
@@ -52,6 +56,7 @@ class ProofMass(Component):
 
     @classmethod
     def input(cls, system, kind, decl, assumptions, symbol):
+        """The motor force: δW = u δv (equal and opposite on mass and tip)."""
         if kind != "force":
             return super().input(system, kind, decl, assumptions, symbol)
         return Input(kind, symbol, {system.coordinate_of[decl.name]: 1}, "force")

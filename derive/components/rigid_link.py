@@ -25,6 +25,8 @@ class RigidLink(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add a rigid link joined by a torsion spring: its kinetic energy and the spring's
+        potential."""
         end = system.ports.get("link_end")
         if end is None:                    # the first link: from the hub rim
             theta, radius = hub_frame(system)

@@ -15,18 +15,21 @@ class Rotor(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add a rotor inertia J_R with its angle coordinate."""
         psi = rotation("psi")
         system.add_coordinate(psi, decl.name)
         system.discrete_T += sym["inertia"] * sp.diff(psi, t) ** 2 / 2
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
+        """The rotor angle."""
         if kind != "rotor_angle":
             return super().output(system, kind, decl, assumptions)
         return Output(kind, system.coordinate_of[decl.name], "angle")
 
     @classmethod
     def input(cls, system, kind, decl, assumptions, symbol):
+        """A torque on the rotor (δW = u δψ)."""
         if kind != "torque":
             return super().input(system, kind, decl, assumptions, symbol)
         return Input(kind, symbol, {system.coordinate_of[decl.name]: 1}, "torque")

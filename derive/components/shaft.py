@@ -23,6 +23,8 @@ class TorsionShaft(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add the shaft: a torsion field φ(x, t) between root and tip bodies (T = ½∫ρI φ̇², V =
+        ½∫GI φ'²), or its rigid / lumped form."""
         GI = sym["shear_modulus"] * sym["polar_moment"]
         rhoI = sym["density"] * sym["polar_moment"]
         root = system.coordinate_of[decl.options["root"]]

@@ -17,6 +17,8 @@ class TipMass(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add T = ½ M ẏ(L)² + ½ J_t (θ̇ + ẇ'(L))² at the tip of the beam (or the rigid body it
+        rides)."""
         M, J = sym["mass"], sym["rotary_inertia"]
         beams = [p for p in system.ports.values() if "field" in p and p["field"].order == 4]
         if beams:

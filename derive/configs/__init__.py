@@ -1,0 +1,1 @@
+"""Configuration files (TOML) and their published reference data; not code."""

@@ -66,6 +66,7 @@ def _slew_options(sp):
 
 
 def register(sub, common):
+    """Add the closed-loop, tune and export-c verbs to the ``flexsym`` parser."""
     c = sub.add_parser("closed-loop", help="closed-loop slew (cvodes plant + discrete controller)")
     common(c)
     _controller_options(c)
@@ -201,6 +202,8 @@ def _reference(args, d):
 
 
 def cmd_closed_loop(args):
+    """``flexsym closed-loop``: the controller against the cvodes plant over its reference slew or
+    maneuver; poles, margins, ISE, plot."""
     model, values, P, d = _setup(args)
     ref, source = _reference(args, d)
     real = d.realize()
@@ -262,6 +265,8 @@ def _requirements(args):
 
 
 def cmd_tune(args):
+    """``flexsym tune``: IPOPT on the sampled closed loop under the shippable-loop requirements;
+    one-line error and nothing saved when it does not converge."""
     from . import tuning as T
     model, values, P, d = _setup(args)
     ref, _source = _reference(args, d)
@@ -316,6 +321,8 @@ def cmd_tune(args):
 
 
 def cmd_export_c(args):
+    """``flexsym export-c``: the controller (and plant) as C99 with a replay harness, Makefile and
+    CMake."""
     from . import export as E
     model, values, P, d = _setup(args)
     ref, _source = _reference(args, d)      # the same profile closed-loop and tune use

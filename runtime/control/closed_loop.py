@@ -15,6 +15,8 @@ from .realization import Realization
 
 @dataclass
 class ClosedLoop:
+    """The sampled closed loop in its linear range: matrices, z-plane poles and s = ln(z)/T,
+    stability."""
     A: np.ndarray          # discrete closed loop (plant ZOH + controller), no saturation
     B: np.ndarray          # reference input
     poles: np.ndarray      # z-plane

@@ -67,6 +67,8 @@ def check_identifier(name, what: str) -> str:
 # -- controller definitions -------------------------------------------------------------------
 @dataclass
 class Controller:
+    """A controller as data: kind, gains, fixed options, sample time [s], command limit, anti-
+    windup, outputs fed back, input driven, and the reference it was tuned for."""
     name: str
     kind: str
     sample_time: float = DEFAULT_TS
@@ -103,6 +105,7 @@ def _number(v, where, nonneg=False, positive=False, allow_inf=False):
 
 
 def controller_from_dict(data: dict, source="controller") -> Controller:
+    """A :class:`Controller` from a TOML table, every key and value checked (one-line ConfigError)."""
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: a controller must be a table")
     unknown = sorted(set(data) - TOP_KEYS)

@@ -233,6 +233,7 @@ class Design:
         return mask
 
     def state_names(self):
+        """Names of the controller states (filters, integrator, observer), as in the C."""
         k = self.ctrl.kind
         if k == "lqg":
             return [f"xhat{i + 1}" for i in range(self.plant.nx)]
@@ -268,6 +269,7 @@ class Design:
         return K
 
     def realize(self, gains=None) -> Realization:
+        """The numeric discrete controller (:class:`.realization.Realization`) at the given gains."""
         g = {**self.gains, **(gains or {})}
         if self.ctrl.kind == "lqg":   # numerically (dlqr / dlqe), not through the Kleinman graph
             K = ca.DM(self.lqr_gain(g))
@@ -299,4 +301,5 @@ def tustin(A, B, C, D, ts):
 
 
 def design(ctrl, plant, overrides=None) -> Design:
+    """A :class:`Design` of a controller (preset name, TOML, dict or Controller) against a plant."""
     return Design(load_controller(ctrl, overrides), plant)

@@ -57,6 +57,7 @@ def _rows(M, single=False):
 
 
 def default_prefix(config_name, ctrl_name):
+    """C symbol prefix ``<config>_<controller>`` (at most 32 characters)."""
     p = f"{config_name}_{ctrl_name}"[:32]
     return p
 

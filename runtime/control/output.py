@@ -24,6 +24,8 @@ def summary(plant, real, traj, req: Requirements | None = None, output=None) -> 
 
 
 def margin_line(m) -> str:
+    """One line of margins: min abs(1 + L) and where, gain and phase margins, least damping below
+    the bandwidth, decay."""
     gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.2f}"
     pm = "inf" if m["phase_margin_deg"] is None else f"{m['phase_margin_deg']:.1f}"
     z = "-" if m["zeta_min"] is None else f"{m['zeta_min']:.4f} at {m['w_zeta_min']:.4g} rad/s"
@@ -33,6 +35,7 @@ def margin_line(m) -> str:
 
 
 def print_closed_loop(s):
+    """Human summary of a closed-loop run."""
     print(f"controller {s['controller']} ({s['kind']}), Ts = {s['sample_time']:g} s, "
           f"u_max = {s['u_max']}")
     print("gains: " + ", ".join(f"{k} = {v:.6g}" for k, v in s["gains"].items()))
@@ -57,6 +60,8 @@ def print_closed_loop(s):
 
 
 def print_tune(out):
+    """Human summary of a tuning result: status, objective, requirements, gains with bounds and
+    which sit on one."""
     ev = out["evaluations"]
     print(f"{out['status']} after {out['iterations']} IPOPT iterations ({out['wall_time']:.2f} s;"
           f" {ev.get('n_call_nlp_f', 0)} objective, {ev.get('n_call_nlp_grad_f', 0)} gradient "

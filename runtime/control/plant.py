@@ -51,13 +51,16 @@ class Plant:
 
     @property
     def nx(self):
+        """Number of plant states."""
         return self.A.shape[0]
 
     def output_rows(self, names):
+        """Rows of C for the named outputs."""
         return self.C[[self.outputs.index(n) for n in names]]
 
     @property
     def regulator(self) -> bool:
+        """Whether the plant was cut to the states its command reaches (a regulator's plant)."""
         return self.keep is not None
 
     def discrete(self, ts):

@@ -35,13 +35,16 @@ class Realization:
 
     @property
     def nx(self):
+        """Number of controller states."""
         return self.Ac.shape[0]
 
     @property
     def nw(self):
+        """Number of controller inputs (reference + measured outputs)."""
         return self.Bc.shape[1]
 
     def init(self):
+        """The controller state at rest (zeros)."""
         return np.zeros(self.nx)
 
     def step(self, xc, w):

@@ -53,6 +53,7 @@ class Requirements:
         return 2.0 * (plant.omega_band or plant.omega1)
 
     def describe(self, plant) -> dict:
+        """The requirements as numbers (the damping bandwidth resolved for ``plant``) [rad/s, 1/s]."""
         return {"min_margin": self.min_margin, "min_damping": self.min_damping,
                 "damping_bandwidth": self.band(plant), "min_decay": self.min_decay}
 

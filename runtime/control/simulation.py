@@ -69,6 +69,8 @@ def excitation(plant, ref, ts) -> Excitation:
 
 @dataclass
 class Trajectory:
+    """A sampled closed-loop run: times, reference, every output, applied and unsaturated command,
+    controller inputs, plant state."""
     t: np.ndarray
     r: np.ndarray
     y: np.ndarray        # plant outputs at t_k (all outputs of the model)
@@ -79,6 +81,7 @@ class Trajectory:
     outputs: list
 
     def output(self, name):
+        """Samples of one output by name."""
         return self.y[:, self.outputs.index(name)]
 
 

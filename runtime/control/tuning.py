@@ -81,6 +81,7 @@ class Slew:
     maneuver: str | None = None  # name of the configuration's maneuver (profile "maneuver")
 
     def as_dict(self):
+        """The reference as the ``[reference]`` table of a tuned controller file."""
         if self.profile == "maneuver":
             return {"profile": "maneuver", "maneuver": self.maneuver, "horizon": self.horizon}
         return {"profile": self.profile, "amplitude": self.amplitude,
@@ -89,6 +90,8 @@ class Slew:
 
 @dataclass
 class TuneResult:
+    """What :func:`tune` found: gains before and after, objective, IPOPT status and counts, the
+    checks per plant, bounds hit."""
     gains: dict
     gains_initial: dict
     objective_initial: float
@@ -143,6 +146,7 @@ class TuneProblem:
         self._build()
 
     def gains_of(self, z):
+        """Gains {name: value} of a scaled decision vector z."""
         g = self.g_fixed.copy()
         idx = [self.design.gain_names.index(k) for k in self.names]
         z = np.asarray(z, float)
@@ -240,6 +244,7 @@ class TuneProblem:
 
     # -- evaluation helpers (shared with the derivative-free comparison) -----------------------
     def objective(self, z):
+        """The unscaled objective J at z."""
         return float(self.J(z))
 
     def violations(self, z):
@@ -265,6 +270,8 @@ class TuneProblem:
         return J + weight * (float(np.sum(viol ** 2)) + float(np.sum(bound ** 2)))
 
     def solve(self, z0=None, max_iter=200, tol=1e-6, print_level=0):
+        """Run IPOPT from z0; returns (z, J, stats, wall time [s]); a CasADi failure is a one-line
+        SolverError."""
         nlp = {"x": self.z, "f": self.J(self.z) / self.J0, "g": self.g_expr}
         opts = {"ipopt.max_iter": max_iter, "ipopt.tol": tol, "ipopt.print_level": print_level,
                 "ipopt.acceptable_tol": 1e3 * tol, "ipopt.acceptable_iter": 5,

@@ -8,6 +8,8 @@ import flexsym
 
 
 class BaseContext:
+    """What every report family's sections share: the configuration, the output folder, progress
+    and its exact model."""
     def __init__(self, config_name, out_dir, progress):
         self.config = config_name
         self.out = Path(out_dir)

@@ -45,6 +45,7 @@ def _paper_state_order(k):
 
 
 class Context(BaseContext):
+    """The hub–beam report's context: exact model, its parameters and roots."""
     PREAMBLE = ("Source: Craig, Mattice & Coleman (1990), the flexible arm on a motor-driven hub "
                 "of the laboratory rig (seed 000). Symbols: λ the beam's dimensionless "
                 "wavenumber, ω = λ² √(EI/ρAL⁴) [rad/s]; θ the hub angle [rad], y(L) = (R + L)θ + "
@@ -59,6 +60,7 @@ class Context(BaseContext):
 
 # -- 1. exact roots ---------------------------------------------------------------------------
 def section_exact(c: Context):
+    """Section 1: exact roots, cantilever and system frequencies, tip zeros."""
     m, p, k = c.exact, c.p, c.k
     cant = m.zeros("theta", k, p).real
     tipz = m.zeros("tip", k, p)
@@ -83,6 +85,7 @@ def section_exact(c: Context):
 
 # -- 2. Appendix B ----------------------------------------------------------------------------
 def section_appendix_b(c: Context):
+    """Section 2: Appendix B's assumed-mode model in the paper's printed convention."""
     p, n = c.p, 3
     am = c.model("assumed_modes", n)
     M, K, Bq, _ = am.ritz(p)
@@ -139,6 +142,7 @@ def section_appendix_b(c: Context):
 
 # -- 3. Appendix C ----------------------------------------------------------------------------
 def section_appendix_c(c: Context):
+    """Section 3: the printed Appendix C matrices' eigenvalues beside our FEM."""
     import scipy.linalg as sla
     p = c.p
     fem = c.model("fem", 6)
@@ -198,6 +202,7 @@ def section_appendix_c(c: Context):
 
 # -- 4. convergence -----------------------------------------------------------------------------
 def section_convergence(c: Context):
+    """Section 4: convergence of every method against the exact roots, with h⁴ reference."""
     p, k, ex = c.p, c.k, c.lam_exact
     fem_ns = [2, 3, 4, 6, 8, 12, 16, 24]
     am_ns = list(range(1, 13))
@@ -245,6 +250,7 @@ def section_convergence(c: Context):
 
 # -- 5. step response ---------------------------------------------------------------------------
 def section_step(c: Context):
+    """Section 5: step-torque responses by every method."""
     t = np.linspace(0.0, 0.05, 501)
     runs = {
         "system modes, 30 (reference)": c.model("system_modes", 30),
@@ -296,6 +302,7 @@ def section_step(c: Context):
 
 # -- 6. Bode ----------------------------------------------------------------------------------
 def section_bode(c: Context):
+    """Section 6: frequency responses of θ/u and y(L)/u by every method."""
     w = np.logspace(0, 4, 800)
     models = {"exact": c.exact, "system modes, 4": c.model("system_modes", 4),
               "assumed modes, 4": c.model("assumed_modes", 4), "FEM, 6 elements": c.model("fem", 6)}
@@ -326,6 +333,7 @@ def section_bode(c: Context):
 
 # -- 7. parameter sweeps ------------------------------------------------------------------------
 def section_sweeps(c: Context):
+    """Section 7: the fundamental against R and J."""
     m, p = c.exact, c.p
     cant = getattr(c, "lam_cantilever", None)
     f_cant = _hz(m, (cant if cant is not None else m.zeros("theta", 1, p).real)[0], p)[0]

@@ -26,6 +26,7 @@ SWEEP_K = 5
 
 
 class Context(BaseContext):
+    """The driveline report's context: the exact model and, on demand, the rigid-beam variant."""
     PREAMBLE = ("Source: Kural & Ozkaya (2001), rotor – torsion shaft – hub – beam – payload "
                 "(seed 001). Symbols: λ the beam wavenumber, η = √β λ² the shaft's, β = R_b/(3 "
                 "R_c); the groups R_a … R_f, r̄ are the paper's dimensionless ratios (set "
@@ -45,6 +46,7 @@ class Context(BaseContext):
 
 # -- 1. Table 2 -----------------------------------------------------------------------------------
 def section_table2(c: Context):
+    """Section 1: Table 2 eigenvalues of the full model and the rigid-beam roots."""
     k = 6
     g = c.exact.groups("table2")
     p = c.exact.params(set_name="table2")
@@ -73,6 +75,7 @@ def section_table2(c: Context):
 
 # -- 2. Table 1 -----------------------------------------------------------------------------------
 def section_table1(c: Context):
+    """Section 2: Table 1, the lumped against the distributed shaft, with the error explained."""
     g = {"R_a": 1.0, "R_b": 1.0, "R_c": 1.0, "R_d": 1.0, "R_e": 0.0, "R_f": 0.0, "r_bar": 0.0}
     rb = c.rigid_beam()
     lm = c.model("lumped", assumptions={"rigid_beam": True, "lumped_shaft": True},
@@ -128,6 +131,7 @@ def section_table1(c: Context):
 
 # -- 3. sweeps ------------------------------------------------------------------------------------
 def section_sweeps(c: Context):
+    """Section 3: eigenvalue sweeps over R_a and R_b with MAC tracking (veering)."""
     from ..sweep import sweep
     s = ("## 3. Eigenvalues vs R_a and R_b (R_c = R_d = 1000, r̄ = 0.001, R_e = R_f = 0)\n\n"
          f"First {SWEEP_K} λ over {len(SWEEP_VALUES)} log-spaced points in [10⁻², 10²]; "
@@ -170,6 +174,7 @@ def section_sweeps(c: Context):
 
 # -- 4. FEM cross-check ---------------------------------------------------------------------------
 def section_fem(c: Context):
+    """Section 4: the FEM of the same energies against the exact roots, with convergence rates."""
     k, ns = 6, [10, 20, 40]
     s = ("## 4. FEM cross-check (n beam Hermite + n shaft linear elements)\n\n")
     fems = {n: c.model("fem", n) for n in ns}
@@ -193,6 +198,7 @@ def section_fem(c: Context):
 
 # -- 5. mode shapes -------------------------------------------------------------------------------
 def section_modes(c: Context):
+    """Section 5: system mode shapes (plot)."""
     nflex = 4
     sm = c.model("system_modes", nflex + 1)
     p = sm.params(set_name="figures")

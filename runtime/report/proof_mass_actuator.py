@@ -27,6 +27,8 @@ DAMPING_TARGET_DECAY = 0.03      # 1/s: what ζ = 0.05 on the 0.7 rad/s suspensi
 
 
 class Context(BaseContext):
+    """The satellite report's context: the exact model, the actuator-free variant on demand, the
+    reference data."""
     PREAMBLE = ("Source: seed 002, active vibration control of a flexible satellite by a "
                 "proof-mass actuator. Symbols: θ the hub (satellite) angle [rad], the maneuver "
                 "θ̈(t) [rad/s²]; w(x, t) the beam deflection in the hub frame [m], w(L) the "
@@ -45,16 +47,19 @@ class Context(BaseContext):
         return self._clamped
 
     def beam_mass(self):
+        """ρAL of the default set [kg]."""
         v = dict(zip(self.exact.parameter_names, self.p))
         return v["rho"] * v["A"] * v["L"]
 
     def reference(self):
+        """The configuration's reference data (Table 1 entries), or None."""
         path = self.exact.folder / "reference.toml"
         return tomllib.loads(path.read_text()) if path.exists() else None
 
 
 # -- 1. frequency equation, Table 1 ------------------------------------------------------------
 def section_table1(c: Context):
+    """Section 1: the derived frequency equation's roots against the legible Table 1 entries."""
     m = c.clamped()
     ref = c.reference()
     mb = c.beam_mass()
@@ -84,6 +89,7 @@ def section_table1(c: Context):
 
 # -- 2. pole-zero maps (Figs. 2-3) -------------------------------------------------------------
 def section_pole_zero(c: Context):
+    """Section 2: pole-zero maps for two tip masses; the zeros do not depend on M."""
     from .. import pole_zero
     m = c.clamped()
     maps, zs = {}, []
@@ -129,6 +135,8 @@ def _requirements():
 
 
 def section_gains(c: Context):
+    """Section 3: gain formula, damping-target and residual tunes, damping achieved on N system
+    modes; root locus."""
     from .. import control as C
     from ..control.tuning import Slew, tune
     from ..maneuver import profile
@@ -188,6 +196,7 @@ def section_gains(c: Context):
 
 # -- 4. maneuvers (Table 2, Figs. 5-13) ----------------------------------------------------------
 def section_maneuvers(c: Context):
+    """Section 4: the maneuvers flown open and closed loop, residuals and the one-mode factor."""
     from .. import maneuver_run
     m = c.model("system_modes", 4)
     rows = []
@@ -224,6 +233,7 @@ def section_maneuvers(c: Context):
 
 # -- 5. every method on the free hub -------------------------------------------------------------
 def section_methods(c: Context):
+    """Section 5: every method on the free hub, frequencies and a response value."""
     free = {"prescribed_hub": False}
     ex = c.model("exact", assumptions=free, progress=c.progress)
     methods = {"exact": ex,
