@@ -24,7 +24,7 @@ def register(sub, common):
                         "friction (PNG), and the friction convergence study")
     common(ol)
     ol.add_argument("--compare", action="append", default=[], metavar="METHOD[:N]",
-                    help="a model to run (default: system_modes:4 and fem:12)")
+                    help="a model to run (default: system_modes:3, the 10-state model of App. F, and fem:12)")
     ol.add_argument("--output", default=None, metavar="NAME", help="default: the first output")
     ol.add_argument("--tfinal", type=float, default=2.0)
     ol.add_argument("--points", type=int, default=2001)
@@ -36,7 +36,7 @@ def register(sub, common):
 
 
 def _models(args, base):
-    specs = args.compare or ["system_modes:4", "fem:12"]
+    specs = args.compare or ["system_modes:3", "fem:12"]     # App. F: rigid + 3 modes, 10 states
     out = {}
     for spec in specs:
         method, _, n = spec.partition(":")

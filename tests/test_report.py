@@ -68,7 +68,11 @@ def test_failing_section_still_writes_report(tmp_path, monkeypatch):
     assert "Traceback" not in md and "second line" not in md
 
 
-def test_hub_beam_report(tmp_path):
+def test_hub_beam_report(tmp_path, monkeypatch):
+    from flexsym.runtime.report import craig1990, craig1990_rig
+    # the rig sections (open-loop runs, tuning: ~40 s) are checked by the slow test below
+    monkeypatch.setattr(craig1990, "SECTIONS", [s for s in craig1990.SECTIONS
+                                                if s not in craig1990_rig.SECTIONS])
     path = write_report("hub_beam", tmp_path, progress=lambda msg: None)
     text = path.read_text()
     for heading in ("## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7.", "## 8."):
@@ -78,4 +82,18 @@ def test_hub_beam_report(tmp_path):
     assert "below exact" in text                     # Appendix B, the printed convention
     for png in ("convergence.png", "step.png", "bode.png", "fundamental_vs_R.png",
                 "fundamental_vs_J.png"):
+        assert (tmp_path / png).stat().st_size > 5000, png
+
+
+@pytest.mark.slow
+def test_hub_beam_rig_report_sections(tmp_path, monkeypatch):
+    from flexsym.runtime.report import craig1990, craig1990_rig
+    monkeypatch.setattr(craig1990, "SECTIONS", craig1990_rig.SECTIONS)
+    text = write_report("hub_beam", tmp_path, progress=lambda msg: None).read_text()
+    for heading in ("## 9.", "## 10.", "## 11.", "## 12.", "## 13."):
+        assert heading in text
+    assert "Section failed" not in text and "requirements met" in text
+    assert "| 1 | 2.28113 | 53.407" in text               # the rig's 8.5 Hz fundamental
+    for png in ("openloop_sine.png", "openloop_triangle.png", "friction_convergence.png",
+                "reduced_bode.png", "reduced_error.png"):
         assert (tmp_path / png).stat().st_size > 5000, png

@@ -383,3 +383,6 @@ SECTIONS = [("exact roots", section_exact), ("Appendix B", section_appendix_b),
             ("Appendix C", section_appendix_c), ("convergence", section_convergence),
             ("step response", section_step), ("Bode", section_bode),
             ("parameter sweeps", section_sweeps), ("lumped model", section_lumped)]
+from .craig1990_rig import SECTIONS as RIG_SECTIONS  # noqa: E402
+
+SECTIONS = SECTIONS + RIG_SECTIONS
