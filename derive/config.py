@@ -59,7 +59,7 @@ CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
 TOP_KEYS = {"name", "description", "components", "assumptions", "inputs", "outputs",
             "parameter_sets", "default_set", "methods", "dimensionless", "report", "reference",
-            "maneuvers"}
+            "maneuvers", "modal_damping"}
 ASSUMPTIONS = all_assumptions()
 METHOD_KEYS = {
     "exact": {"lambda_max"},
@@ -141,6 +141,7 @@ class Configuration:
     report: str | None = None   # the report family (runtime/report/), by source paper
     reference: str = ""         # published reference data (TOML text), shipped in generated/
     maneuvers: dict = field(default_factory=dict)  # name -> [(t0, t1, value)] of an input
+    modal_damping: dict = field(default_factory=dict)  # set -> ζ of every flexible mode
 
     def holds(self, when) -> bool:
         """A ``when`` condition: None (always), ``"flag"`` or ``"not flag"``."""
@@ -202,6 +203,8 @@ class Configuration:
             "methods": {k: dict(sorted(v.items())) for k, v in sorted(self.methods.items())},
             "report": self.report,
             "maneuvers": self.maneuvers,
+            **({"modal_damping": dict(sorted(self.modal_damping.items()))}
+               if self.modal_damping else {}),
             "reference": hashlib.sha256(self.reference.encode()).hexdigest()
             if self.reference else None,
         }
@@ -326,6 +329,20 @@ def _maneuvers(table, inputs) -> dict:
     return out
 
 
+def _modal_damping(table, psets) -> dict:
+    """``[modal_damping] <set> = ζ``: the damping ratio of every flexible mode measured for a
+    parameter set (0 <= ζ < 1), the runtime's default modal damping with that set."""
+    out = {}
+    for sname, zeta in _expect_table(table, "[modal_damping]").items():
+        if sname not in psets:
+            raise ConfigError(f"[modal_damping]: {sname!r} is not a parameter set")
+        if isinstance(zeta, bool) or not isinstance(zeta, (int, float)) or \
+                not (math.isfinite(zeta) and 0 <= zeta < 1):
+            raise ConfigError(f"[modal_damping] {sname}: a damping ratio in [0, 1)")
+        out[str(sname)] = float(zeta)
+    return out
+
+
 def _connections(ctype) -> dict:
     """connection -> allowed target types (a tuple of names means: a hub or a rotor)."""
     conns = ctype.connections
@@ -396,12 +413,13 @@ def parse_config(data: dict, source: str = "") -> Configuration:
         raise ConfigError("report must be a lower-case identifier")
     reference = _reference(data.get("reference"), source)
     maneuvers = _maneuvers(data.get("maneuvers", {}), inputs)
+    damping = _modal_damping(data.get("modal_damping", {}), psets)
     cfg = Configuration(name=name, description=str(data.get("description", "")), report=report,
                         reference=reference,
                         components=components, assumptions=assumptions, inputs=inputs,
                         outputs=outputs, parameter_sets=psets, default_set=default,
                         methods=methods, source=source, param_specs=specs, scaling=scaling,
-                        maneuvers=maneuvers)
+                        maneuvers=maneuvers, modal_damping=damping)
     for sname in psets:  # every set must be complete for the active components
         cfg.resolve_parameters(sname)
     return cfg

@@ -71,6 +71,8 @@ def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
         "report": cfg.report,
         "maneuvers": cfg.maneuvers,
     }
+    if cfg.modal_damping:
+        meta["modal_damping"] = dict(sorted(cfg.modal_damping.items()))
     if system.first_order or system.nonlinear or system.limits:
         meta["electromechanical"] = electromechanical(system)
     return meta

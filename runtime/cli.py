@@ -85,14 +85,16 @@ def build_parser():
     b.add_argument("--wmin", type=float, default=1.0)
     b.add_argument("--wmax", type=float, default=1e4)
     b.add_argument("--points", type=int, default=400)
-    b.add_argument("--zeta", type=float, default=0.0)
+    b.add_argument("--zeta", type=float, default=None,
+                   help="modal damping (default: the configuration's for the set, else 0)")
     b.add_argument("--out", default=None, help="PNG file")
     s = sub.add_parser("simulate", help="step-torque or waveform response (cvodes)")
     _common(s)
     s.add_argument("--torque", type=float, default=1.0)
     s.add_argument("--tfinal", type=float, default=0.05)
     s.add_argument("--points", type=int, default=201)
-    s.add_argument("--zeta", type=float, default=0.0)
+    s.add_argument("--zeta", type=float, default=None,
+                   help="modal damping (default: the configuration's for the set, else 0)")
     s.add_argument("--out", default=None, help="PNG file")
     from .cli_simulate import add_options
     add_options(s)
@@ -184,8 +186,9 @@ def cmd_bode(args):
     out = prepare_out_file(args.out) if args.out else None
     model, values, p = _model(args)
     w = np.logspace(np.log10(args.wmin), np.log10(args.wmax), args.points)
+    zeta = model.modal_damping(args.set_name) if args.zeta is None else args.zeta
     H = _solve("frequency response", values, model.frequency_response, w,
-               _output(model, args.output), p, zeta=args.zeta, input=args.input)
+               _output(model, args.output), p, zeta=zeta, input=args.input)
     if not np.all(np.isfinite(H)):
         raise SolverError(f"frequency response is not finite at {_point(values)}")
     if args.out:

@@ -53,6 +53,12 @@ def _model(args):
         check_parameters(args.config, assume, args.set_name, _overrides(args.param))
     model = Model(args.config, args.method, args.modes, args.backend, assume, progress=_progress)
     values = model.resolve_parameters(args.set_name, _overrides(args.param))
+    from .electromechanical import linear_note
+    if linear_note(model) and getattr(args, "verb", None) not in ("simulate", "openloop"):
+        _progress(f"linear analysis: {linear_note(model)} (simulate includes them)")
+    if model.electrical_states and getattr(args, "verb", None) in ("eig", "modes"):
+        _progress("motors add no energy: these are the mechanical modes; the electromechanical "
+                  "poles are the eigenvalues of the state space (armature currents included)")
     if getattr(args, "input", None) is not None:
         model.input_index(args.input)
     return model, values, model.params(values)

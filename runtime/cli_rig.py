@@ -3,7 +3,7 @@ with and without friction, and the friction convergence study).
 
     flexsym openloop CONFIG --set apparatus --assume motors=true --assume friction=true \
         --input sine:0.5V@8.5Hz [--compare system_modes:4 --compare fem:12] [--tfinal 2] \
-        [--zeta 0.01] [--output theta] [--convergence] [--out DIR] [--json]
+        [--zeta Z] [--output theta] [--convergence] [--out DIR] [--json]
 
 Each ``--compare METHOD[:N]`` model is run with its nonlinear laws (Coulomb friction, when
 the configuration has them: regularised, v_ε = --friction-eps) and without; ``--convergence``
@@ -28,7 +28,8 @@ def register(sub, common):
     ol.add_argument("--output", default=None, metavar="NAME", help="default: the first output")
     ol.add_argument("--tfinal", type=float, default=2.0)
     ol.add_argument("--points", type=int, default=2001)
-    ol.add_argument("--zeta", type=float, default=0.01)
+    ol.add_argument("--zeta", type=float, default=None,
+                    help="modal damping (default: the configuration's for the set, else 0)")
     ol.add_argument("--friction-eps", type=real("--friction-eps", 0.0, 10.0, low_open=True),
                     default=None, metavar="V_EPS")
     ol.add_argument("--convergence", action="store_true")
@@ -64,7 +65,8 @@ def cmd_openloop(args):
     output = args.output or base.outputs[0]
     base.output_index(output)
     t = np.linspace(0.0, args.tfinal, args.points)
-    runs = _solve("open-loop runs (cvodes)", values, compare, models, w, cols, t, p, args.zeta,
+    zeta = base.modal_damping(args.set_name) if args.zeta is None else args.zeta
+    runs = _solve("open-loop runs (cvodes)", values, compare, models, w, cols, t, p, zeta,
                   args.friction_eps)
     result = {"config": base.name, "input": w.label, "output": output,
               "runs": {r.label: {"max_abs": float(np.max(np.abs(r.y[:, r.outputs.index(
@@ -83,7 +85,7 @@ def cmd_openloop(args):
         from .friction_study import convergence
         first = next(iter(models.values()))
         study = _solve("friction convergence", values, convergence, first, w, cols, t, p,
-                       args.zeta, output)
+                       zeta, output)
         result["convergence"] = {"eps": study["eps"].tolist(),
                                  "deviation": study["deviation"].tolist(),
                                  "scale": study["scale"]}

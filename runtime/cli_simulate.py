@@ -2,7 +2,10 @@
 
     flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
     flexsym simulate hub_beam --set apparatus --assume motors=true --input sine:0.5V@8.5Hz \
-        --tfinal 2 --zeta 0.01 [--friction-eps 1e-4] [--no-saturation] [--out run.png]
+        --tfinal 2 [--zeta Z] [--friction-eps 1e-4] [--no-saturation] [--linear] [--out run.png]
+
+``--zeta`` defaults to the configuration's modal damping for the set (``[modal_damping]``:
+ζ = 0.01 for the rig's ``apparatus`` set, App. F), else 0.
 
 ``--input WAVE`` (sine, triangle, square, step; see :mod:`.waveforms`) drives every input of
 the waveform's unit (``0.5V``: every voltage input, i.e. both motors), ``--input NAME=WAVE``
@@ -51,7 +54,8 @@ def cmd_simulate(args):
         u0 = np.zeros(len(model.inputs))
         u0[model.input_index(args.input)] = args.torque
         u, tol, cols = (lambda _t: u0), (1e-10, 1e-12), [model.input_index(args.input)]
-    _, y, _ = _solve("simulation (cvodes)", values, model.simulate, u, t, p, zeta=args.zeta,
+    zeta = model.modal_damping(args.set_name) if args.zeta is None else args.zeta
+    _, y, _ = _solve("simulation (cvodes)", values, model.simulate, u, t, p, zeta=zeta,
                      rtol=tol[0], atol=tol[1], saturate=not args.no_saturation,
                      friction_eps=eps, nonlinear=not args.linear)
     if not np.all(np.isfinite(y)):

@@ -110,6 +110,11 @@ class Model:
     def input_unit(self, name: str, set_name=None) -> str:
         return self.unit_of(self._input_entry(name)["unit"], set_name)
 
+    def modal_damping(self, set_name=None) -> float:
+        """The configuration's modal damping ratio for a parameter set (``[modal_damping]``
+        in its TOML; 0 when it declares none)."""
+        return float(self.meta.get("modal_damping", {}).get(set_name or self.default_set, 0.0))
+
     @property
     def electrical_states(self) -> list:
         """Names of the first-order states (armature currents), after (q, q̇) in the state."""
