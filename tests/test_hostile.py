@@ -296,18 +296,22 @@ def test_units_rejected(unit, kind, fragment):
 
 
 def test_unit_table_is_coherent():
-    """The canonical spellings are what pint says: factor 1 to their system's base units."""
-    from flexsym.derive.units import SYSTEMS, registry
+    """The canonical spellings are what pint says: factor 1 to their system's base units
+    (electrical kinds keep SI units in both systems, as the rig's data do: checked in SI)."""
+    from flexsym.derive.units import NEUTRAL_KINDS, SYSTEMS, registry
     ureg = registry()
-    base = {"SI": {"[length]": ureg.m, "[mass]": ureg.kg, "[time]": ureg.s},
+    base = {"SI": {"[length]": ureg.m, "[mass]": ureg.kg, "[time]": ureg.s,
+                   "[current]": ureg.A},
             "US": {"[length]": ureg.inch, "[mass]": ureg.lbf * ureg.s ** 2 / ureg.inch,
-                   "[time]": ureg.s}}
+                   "[time]": ureg.s, "[current]": ureg.A}}
+    assert NEUTRAL_KINDS == {"resistance", "inductance", "voltage", "back-emf constant"}
     for system, table in SYSTEMS.items():
         for kind, unit in table.items():
+            units_of = base["SI" if kind in NEUTRAL_KINDS else system]
             q = ureg.Quantity(1.0, unit or "dimensionless")
             coherent = 1.0 * ureg.dimensionless
             for dim, power in q.dimensionality.items():
-                coherent = coherent * base[system][dim] ** power
+                coherent = coherent * units_of[dim] ** power
             assert q.to(coherent.units).magnitude == pytest.approx(1.0, rel=1e-12), unit
 
 

@@ -170,3 +170,14 @@ def test_cli_tune_rig_with_voltage_input_meets_requirements(tmp_path):
     assert out["success"] and out["margins"]["ok"]
     assert out["margins"]["min_return_difference"] >= 0.5
     assert out["u_max"] == 1.0 if "u_max" in out else True
+
+
+def test_modal_damping_per_set_is_declared_and_validated():
+    import tomllib
+    from flexsym.derive.config import CONFIG_DIR, parse_config
+    m = flexsym.load("hub_beam")
+    assert m.modal_damping("apparatus") == 0.01 and m.modal_damping("appendix_a") == 0.0
+    text = (CONFIG_DIR / "hub_beam.toml").read_text()
+    for bad in ("apparatus = 1.5", "apparatus = true", "nosuchset = 0.01"):
+        with pytest.raises(ConfigError, match="modal_damping"):
+            parse_config(tomllib.loads(text.replace("apparatus = 0.01", bad)))
