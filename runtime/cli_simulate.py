@@ -1,7 +1,7 @@
 """The ``simulate`` verb: a step torque (default) or a waveform input, by cvodes.
 
     flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
-    flexsym simulate hub_beam --set apparatus --assume motors=true --input sine:0.5V@8.5Hz \
+    flexsym simulate CONFIG --set apparatus --assume motors=true --input sine:0.5V@8.5Hz \
         --tfinal 2 [--zeta Z] [--friction-eps 1e-4] [--no-saturation] [--linear] [--out run.png]
 
 ``--zeta`` defaults to the configuration's modal damping for the set (``[modal_damping]``:

@@ -177,6 +177,20 @@ class System:
         """Rigid coordinates not identified with a field end (they get their own equation)."""
         return [q for q in self.coords if q not in self.identified]
 
+    def add_axis_channel(self, owner: str, body: str, kinds: tuple) -> tuple:
+        """An internal channel — a torque about the axis of ``body``'s coordinate θ, δW = τ δθ —
+        and the internal output θ that a law acting on it reads (its rate: back-emf,
+        friction). ``kinds``: (input kind, output kind). Returns (channel, output) names."""
+        theta = self.coordinate_of.get(body)
+        if theta is None:
+            raise ValueError(f"{owner}: {body} has no coordinate to act on")
+        channel, angle = f"{owner}_torque", f"{owner}_angle"
+        self.channels[channel] = Input(kinds[0], sp.Function(channel, real=True)(t),
+                                       {theta: 1}, "torque")
+        self.internal_outputs[angle] = Output(kinds[1], theta, "angle")
+        self.owner.update({channel: owner, angle: owner})
+        return channel, angle
+
     def add_coordinate(self, q, component: str, rigid: int = 1):
         self.coords.append(q)
         self.coordinate_of[component] = q

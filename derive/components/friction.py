@@ -8,9 +8,7 @@ Dry friction is not linear: it acts through an internal channel (a torque on the
 says so (``nonlinear``). The runtime integrates the regularised law −T_c tanh(θ̇/v_ε) and shows
 that the response converges as v_ε → 0.
 """
-import sympy as sp
-
-from .base import Component, Input, Nonlinear, Output, ParameterSpec, t
+from .base import Component, Nonlinear, ParameterSpec
 
 
 class CoulombFriction(Component):
@@ -23,14 +21,8 @@ class CoulombFriction(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
-        theta = system.coordinate_of.get(decl.options["on"])
-        if theta is None:
-            raise ValueError(f"{decl.name}: friction needs its hub's coordinate")
-        channel, angle = f"{decl.name}_torque", f"{decl.name}_angle"
-        system.owner.update({channel: decl.name, angle: decl.name})
-        system.channels[channel] = Input("friction_torque", sp.Function(channel, real=True)(t),
-                                         {theta: 1}, "torque")
-        system.internal_outputs[angle] = Output("friction_angle", theta, "angle")
+        channel, angle = system.add_axis_channel(decl.name, decl.options["on"],
+                                                 ("friction_torque", "friction_angle"))
         system.nonlinear.append(Nonlinear(channel, "coulomb", sym["torque"], angle,
                                           f"Coulomb friction {sym['torque']} on the "
                                           f"{decl.options['on']} axis"))

@@ -17,9 +17,8 @@ domain the motor is the impedance seen by the body,
 so torque per volt K_t K_a/(L s + R) and back-emf damping K_t K_b s/(L s + R); every method
 couples it to its mechanical model through those two rows.
 """
-import sympy as sp
 
-from .base import Component, FirstOrder, Input, Output, ParameterSpec, t
+from .base import Component, FirstOrder, Input, ParameterSpec
 
 
 class DcMotor(Component):
@@ -40,14 +39,8 @@ class DcMotor(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
-        theta = system.coordinate_of.get(decl.options["on"])
-        if theta is None:
-            raise ValueError(f"{decl.name}: the motor needs its hub's coordinate")
-        channel, angle = f"{decl.name}_torque", f"{decl.name}_angle"
-        system.owner.update({channel: decl.name, angle: decl.name})
-        system.channels[channel] = Input("motor_torque", sp.Function(channel, real=True)(t),
-                                         {theta: 1}, "torque")
-        system.internal_outputs[angle] = Output("motor_angle", theta, "angle")
+        channel, angle = system.add_axis_channel(decl.name, decl.options["on"],
+                                                 ("motor_torque", "motor_angle"))
         system.first_order.append(FirstOrder(
             f"i_{decl.name}", sym["inductance"], sym["resistance"],
             rate={angle: sym["back_emf"]}, drive={}, force={channel: sym["torque_constant"]}))
