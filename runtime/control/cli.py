@@ -172,6 +172,11 @@ def cmd_closed_loop(args):
               "sample_time": real.ts, "u_max": None if math.isinf(real.u_max) else real.u_max,
               "saturated_fraction": float(np.mean(tr.u != tr.v)),
               "reference": ref.as_dict(), "reference_source": source})
+    from ..electromechanical import nonlinear
+    if nonlinear(model):     # the cvodes plant includes them (tune's ZOH plant does not)
+        s["nonlinear_laws"] = [law["doc"] for law in nonlinear(model)]
+        _progress("closed loop includes " + "; ".join(s["nonlinear_laws"]) +
+                  " (tune designs on the linear plant)")
     if d.ctrl.time_domain == "continuous":
         _A, sp = closed_loop_continuous(P, d)
         s["continuous_poles"] = [[float(v.real), float(v.imag)] for v in sp]

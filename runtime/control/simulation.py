@@ -69,17 +69,26 @@ def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact
                       np.array(X), plant.outputs)
 
 
-def _plant_ode(plant):
+def _plant_ode(plant, nonlinear=True):
     """x' = A x + B u for cvodes: the plant's state space (the model's, with its modal
-    damping) at the plant's parameters."""
+    damping) at the plant's parameters; with ``nonlinear`` and a model that has nonlinear
+    laws (Coulomb friction), the model's nonlinear right-hand side, the command on the
+    plant's inputs."""
+    from ..electromechanical import nonlinear as laws
     x, u = ca.SX.sym("x", plant.nx), ca.SX.sym("u")
+    m = plant.model
+    if nonlinear and plant.command and laws(m):
+        from ..simulation import right_hand_side
+        us = ca.vertcat(*[u if name in plant.command else 0 for name in m.inputs])
+        return right_hand_side(m, plant.p, plant.zeta, x, us)[0], x, u
     return ca.mtimes(ca.DM(plant.A), x) + ca.DM(plant.B) * u, x, u
 
 
 def simulate(plant, real: Realization, r, x0=None, saturate=True, rtol=1e-10, atol=1e-12,
-             progress=None):
-    """Continuous plant (cvodes over each sample, torque held) + discrete controller."""
-    ode, x, u = _plant_ode(plant)
+             progress=None, nonlinear=True):
+    """Continuous plant (cvodes over each sample, torque held) + discrete controller; the
+    model's nonlinear laws (friction) included unless ``nonlinear`` is false."""
+    ode, x, u = _plant_ode(plant, nonlinear)
     F = ca.integrator("plant", "cvodes", {"x": x, "u": u, "ode": ode}, 0.0, real.ts,
                       {"abstol": atol, "reltol": rtol})
     idx = [plant.outputs.index(o) for o in real.inputs[1:]]
