@@ -114,7 +114,8 @@ def plot_slews(path, P, series, title):
     m = P.model
     first = P.tip or P.hub
     for ax, lab in zip(axes, [f"{first} [{m.output_unit(first)}]", f"{P.hub} [rad]",
-                              f"torque [{m.unit_of('torque')}]"]):
+                              (f"command {', '.join(P.command)} [{m.input_unit(P.command[0])}]"
+                               if m.electrical_states else f"torque [{m.unit_of('torque')}]")]):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
