@@ -312,6 +312,10 @@ class Model:
     def zeros(self, output="tip", k=4, params=None, input=None):
         """Transmission zeros of output/input as complex λ (first quadrant, by |λ|)."""
         check_count(k, "k", MAX_ZEROS)
+        if self.electrical_states and self.input_kind(self.inputs[self.input_index(input)]) \
+                == "voltage":
+            raise ConfigError("zeros of a voltage input: take them of the torque on the same "
+                              "axis (--input u); the motor impedance adds no zeros")
         return zeros.zeros(self, output, k, self.params(params), self.input_index(input))
 
     def verify_root_count(self, roots, params=None, elements=None):
