@@ -43,6 +43,7 @@ def plot_error(path, result, orders, label, band):
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, mk in zip(FORMS, ["o-", "s--", "^-."]):
         ax.semilogy(orders, [result[name][n][1] for n in orders], mk, label=name)
+    ax.set_xticks(list(orders))
     ax.set_xlabel("order n (flexible poles kept)")
     ax.set_ylabel("RMS magnitude error [dB]")
     ax.set_title(f"{label}: error vs order on {band[0]:.3g}-{band[1]:.3g} rad/s", fontsize=10)
