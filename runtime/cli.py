@@ -198,7 +198,10 @@ def cmd_bode(args):
         fig, ax = plt.subplots(figsize=(7, 4))
         ax.semilogx(w, 20 * np.log10(np.abs(H)))
         ax.set_xlabel("omega [rad/s]")
-        ax.set_ylabel(f"|{args.output}/u| [dB]")
+        name = args.input or model.inputs[0]
+        out_name = _output(model, args.output)
+        ax.set_ylabel(f"|{out_name}/{name}| [dB re 1 {model.output_unit(out_name, args.set_name)}"
+                      f"/{model.input_unit(name, args.set_name)}]")
         ax.grid(True, which="both", alpha=0.3)
         save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
     if args.json:
