@@ -95,5 +95,5 @@ def test_hub_beam_rig_report_sections(tmp_path, monkeypatch):
     assert "Section failed" not in text and "requirements met" in text
     assert "| 1 | 2.28113 | 53.407" in text               # the rig's 8.5 Hz fundamental
     for png in ("openloop_sine.png", "openloop_triangle.png", "friction_convergence.png",
-                "reduced_bode.png", "reduced_error.png"):
+                "reduced_bode.png", "reduced_error.png", "rig_slew.png"):
         assert (tmp_path / png).stat().st_size > 5000, png

@@ -176,6 +176,22 @@ def section_rig_control(c):
     fd = flexible_damping(P, closed_loop(P, res.realization), 2)
     s += ("\nDamping of the first flexible closed-loop modes: "
           + ", ".join(f"{v:.4g}" for v in np.atleast_1d(fd)) + ".\n")
+    from ..control.closed_loop import ise
+    from ..control.output import plot_slews
+    from ..control.simulation import simulate
+    r = res.problem.r
+    runs = [("with Coulomb friction", simulate(P, res.realization, r)),
+             ("linear (friction omitted)", simulate(P, res.realization, r, nonlinear=False))]
+    plot_slews(c.out / "rig_slew.png", P, runs, "rig: tuned PD, 0.5 rad slew, voltage command")
+    s += ("\nClosed-loop slew (cvodes plant between samples, amplifier limit on): "
+          "![slew](rig_slew.png)\n\n")
+    s += _table(["plant", "tip ISE (in²·s)", "peak command (V)", "final θ error (rad)"],
+                [[lab, ise(P, tr), float(np.max(np.abs(tr.u))),
+                  float(tr.output(P.hub)[-1] - tr.r[-1])] for lab, tr in runs])
+    e = [ise(P, tr) for _, tr in runs]
+    s += (f"\nFriction, which the design omits, changes the tip ISE by "
+          f"{100 * (e[0] / e[1] - 1):+.2g} %; the regularised law (v_ε = 1e-4 rad/s) holds the "
+          "disk where it stops.\n")
     return s
 
 
