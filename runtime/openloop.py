@@ -16,7 +16,7 @@ import numpy as np
 from .errors import ConfigError
 from .waveforms import Waveform, is_waveform, parse
 
-RTOL, ATOL = 1e-9, 1e-7      # cvodes tolerances of the runs (tighter atol fails: see README)
+RTOL, ATOL = 1e-10, 1e-9     # cvodes tolerances of the runs (≈ 2e-5 relative)
 
 
 @dataclass

@@ -79,13 +79,18 @@ def simulate(model, u, t, p, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12, saturate
     xs, us = ca.SX.sym("x", nx), ca.SX.sym("u", nx_in)
     rhs, C = right_hand_side(model, p, zeta, xs, us, friction_eps, nonlinear)
     dae = {"x": xs, "u": us, "ode": rhs}
-    F = ca.integrator("sim", "cvodes", dae, float(t[0]), t[1:],
-                      {"abstol": atol, "reltol": rtol, "max_num_steps": 100000})
     x0 = np.zeros(nx) if x0 is None else np.asarray(x0, float)
-    try:
-        X = np.hstack([x0.reshape(-1, 1), F(x0=x0, u=uk.T)["xf"].full()])
-    except RuntimeError as exc:
-        raise SolverError(f"cvodes failed for {model.name} ({model.method}) at "
-                          f"p = {np.array2string(np.asarray(p), precision=4)}: "
-                          f"{str(exc).splitlines()[-1][:120]}") from None
-    return t, (C @ X).T, X.T
+    # BDF of order > 2 is not A-stable: lightly damped modes near the imaginary axis under a
+    # time-varying input can make CVODES fail its error test repeatedly at tight tolerances;
+    # then the run is repeated with BDF capped at order 2 (A-stable)
+    for extra in ({}, {"max_order": 2}):
+        F = ca.integrator("sim", "cvodes", dae, float(t[0]), t[1:],
+                          {"abstol": atol, "reltol": rtol, "max_num_steps": 100000, **extra})
+        try:
+            X = np.hstack([x0.reshape(-1, 1), F(x0=x0, u=uk.T)["xf"].full()])
+            return t, (C @ X).T, X.T
+        except RuntimeError as exc:
+            failure = exc
+    raise SolverError(f"cvodes failed for {model.name} ({model.method}) at "
+                      f"p = {np.array2string(np.asarray(p), precision=4)}: "
+                      f"{str(failure).splitlines()[-1][:120]}") from None

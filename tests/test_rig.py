@@ -181,3 +181,16 @@ def test_modal_damping_per_set_is_declared_and_validated():
     for bad in ("apparatus = 1.5", "apparatus = true", "nosuchset = 0.01"):
         with pytest.raises(ConfigError, match="modal_damping"):
             parse_config(tomllib.loads(text.replace("apparatus = 0.01", bad)))
+
+
+def test_resonant_sine_torque_at_default_tolerances():
+    """A sine at the first mode held sample by sample: BDF orders > 2 fail their error test on
+    the lightly damped modes at rtol 1e-10; the run falls back to A-stable BDF2 and agrees with
+    a default-order run at other tolerances."""
+    m = flexsym.load("hub_beam", "system_modes", 3)
+    p = m.params(set_name="apparatus")
+    t = np.linspace(0.0, 0.5, 1001)
+    u = (lambda tt: [np.sin(53.4 * tt)])
+    tight = m.simulate(u, t, p, 0.01)[1]
+    other = m.simulate(u, t, p, 0.01, rtol=1e-11, atol=1e-10)[1]
+    assert np.max(np.abs(tight - other)) < 1e-4 * np.max(np.abs(tight))
