@@ -139,6 +139,8 @@ def cmd_simulate(args):
     if not args.after > 0:
         raise ConfigError("--after must be > 0")
     model, values, p = _model(args)
+    if args.zeta is None:   # the configuration's modal damping for the set, else 0
+        args.zeta = model.modal_damping(args.set_name)
     r = maneuver_run.run(model, p, args.maneuver, args.controller, args.zeta, args.after,
                          progress=cli._progress)
     res = {"config": model.name, "maneuver": args.maneuver, "output": r.output,

@@ -135,6 +135,11 @@ class Model:
         """Unit string of an input in a parameter set's unit system."""
         return self.unit_of(self._input_entry(name)["unit"], set_name)
 
+    def modal_damping(self, set_name=None) -> float:
+        """The configuration's modal damping ratio for a parameter set (``[modal_damping]``
+        in its TOML; 0 when it declares none)."""
+        return float(self.meta.get("modal_damping", {}).get(set_name or self.default_set, 0.0))
+
     @property
     def electrical_states(self) -> list:
         """Names of the first-order states (armature currents), after (q, q̇) in the state."""
@@ -345,6 +350,10 @@ class Model:
     def zeros(self, output="tip", k=4, params=None, input=None):
         """Transmission zeros of output/input as complex λ (first quadrant, by |λ|)."""
         check_count(k, "k", MAX_ZEROS)
+        if self.electrical_states and self.input_kind(self.inputs[self.input_index(input)]) \
+                == "voltage":
+            raise ConfigError("zeros of a voltage input: take them of the torque on the same "
+                              "axis (--input u); the motor impedance adds no zeros")
         return zeros.zeros(self, output, k, self.params(params), self.input_index(input))
 
     def verify_root_count(self, roots, params=None, elements=None):

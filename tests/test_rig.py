@@ -170,3 +170,27 @@ def test_cli_tune_rig_with_voltage_input_meets_requirements(tmp_path):
     assert out["success"] and out["margins"]["ok"]
     assert out["margins"]["min_return_difference"] >= 0.5
     assert out["u_max"] == 1.0 if "u_max" in out else True
+
+
+def test_modal_damping_per_set_is_declared_and_validated():
+    import tomllib
+    from flexsym.derive.config import CONFIG_DIR, parse_config
+    m = flexsym.load("hub_beam")
+    assert m.modal_damping("apparatus") == 0.01 and m.modal_damping("appendix_a") == 0.0
+    text = (CONFIG_DIR / "hub_beam.toml").read_text()
+    for bad in ("apparatus = 1.5", "apparatus = true", "nosuchset = 0.01"):
+        with pytest.raises(ConfigError, match="modal_damping"):
+            parse_config(tomllib.loads(text.replace("apparatus = 0.01", bad)))
+
+
+def test_resonant_sine_torque_at_default_tolerances():
+    """A sine at the first mode held sample by sample: BDF orders > 2 fail their error test on
+    the lightly damped modes at rtol 1e-10; the run falls back to A-stable BDF2 and agrees with
+    a default-order run at other tolerances."""
+    m = flexsym.load("hub_beam", "system_modes", 3)
+    p = m.params(set_name="apparatus")
+    t = np.linspace(0.0, 0.5, 1001)
+    u = (lambda tt: [np.sin(53.4 * tt)])
+    tight = m.simulate(u, t, p, 0.01)[1]
+    other = m.simulate(u, t, p, 0.01, rtol=1e-11, atol=1e-10)[1]
+    assert np.max(np.abs(tight - other)) < 1e-4 * np.max(np.abs(tight))

@@ -114,20 +114,31 @@ def simulate_discrete(plant, real: Realization, r, x0=None, saturate=True, exact
                       np.array(X), plant.outputs)
 
 
-def _plant_ode(plant):
-    """x' = A x + B u + Bw d for cvodes, u = (actuator, disturbances): the plant's state space
-    (the model's, with its modal damping) at the plant's parameters."""
+def _plant_ode(plant, nonlinear=True):
+    """x' = A x + B u + Bw d for cvodes, u = (command, disturbances): the plant's state space
+    (the model's, with its modal damping) at the plant's parameters; with ``nonlinear`` and a
+    model that has nonlinear laws (Coulomb friction), the model's nonlinear right-hand side,
+    the command on the plant's inputs (not for a regulator's cut plant)."""
+    from ..electromechanical import nonlinear as laws
     Bw = plant.Bw if plant.Bw is not None else np.zeros((plant.nx, 0))
     Ball = np.hstack([plant.B, Bw])
     x, u = ca.SX.sym("x", plant.nx), ca.SX.sym("u", Ball.shape[1])
+    m = plant.model
+    if nonlinear and plant.command and plant.keep is None and laws(m):
+        from ..simulation import right_hand_side
+        dist = iter(range(1, Ball.shape[1]))
+        us = ca.vertcat(*[u[0] if name in plant.command else u[next(dist)]
+                          for name in m.inputs])
+        return right_hand_side(m, plant.p, plant.zeta, x, us)[0], x, u
     return ca.mtimes(ca.DM(plant.A), x) + ca.mtimes(ca.DM(Ball), u), x, u
 
 
 def simulate(plant, real: Realization, r, x0=None, saturate=True, rtol=1e-10, atol=1e-12,
-             progress=None, d=None):
-    """Continuous plant (cvodes over each sample, actuator and disturbances ``d`` held) +
-    discrete controller."""
-    ode, x, u = _plant_ode(plant)
+             progress=None, d=None, nonlinear=True):
+    """Continuous plant (cvodes over each sample, command and disturbances ``d`` held) +
+    discrete controller; the model's nonlinear laws (friction) included unless
+    ``nonlinear`` is false."""
+    ode, x, u = _plant_ode(plant, nonlinear)
     nd = u.shape[0] - 1
     F = ca.integrator("plant", "cvodes", {"x": x, "u": u, "ode": ode}, 0.0, real.ts,
                       {"abstol": atol, "reltol": rtol})
