@@ -8,6 +8,7 @@
     flexsym maneuver CONFIG NAME [--feedback INPUT --rate OUTPUT=K ...] [--design OUTPUT:ZETA:MODE]
     flexsym bode CONFIG [--output tip] [--wmin 1 --wmax 1e4] [--out FILE.png] [--json]
     flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
+    flexsym sweep CONFIG --vary NAME=A:B:N[:log] ... | --sample N --dist ...  (sweep_cli.py)
     flexsym report CONFIG [--out DIR]
 
 Bad input exits with status 2 and one line on stderr.
@@ -23,7 +24,7 @@ import tempfile
 import numpy as np
 
 from . import options
-from .cli_args import (_assumptions, _model, _one_line, _output, _overrides, _point,
+from .cli_args import (_model, _one_line, _output, _overrides, _point,
                        _progress, _solve)
 from .errors import BuildError, ConfigError, SolverError
 from .files import prepare_out_dir, prepare_out_file, save_figure_atomic
@@ -94,13 +95,6 @@ def build_parser():
     s.add_argument("--points", type=int, default=201)
     s.add_argument("--zeta", type=float, default=0.0)
     s.add_argument("--out", default=None, help="PNG file")
-    sw = sub.add_parser("sweep", help="eigenvalues over a parameter range, tracked by MAC")
-    _common(sw)
-    sw.add_argument("--vary", required=True, metavar="NAME=START:STOP:N[:log]",
-                    help="the swept parameter (log spacing with :log)")
-    sw.add_argument("-k", type=int, default=5)
-    sw.add_argument("--jobs", type=int, default=None, help="worker processes (default: cores)")
-    sw.add_argument("--out", default=None, help="folder for sweep.csv and sweep.png")
     r = sub.add_parser("report", help="write the report folder (markdown + PNG)")
     r.add_argument("config")
     r.add_argument("--out", default=None)
@@ -116,7 +110,7 @@ def _extensions():
     """CLI verbs that live in their own modules (controllers: tune, export-c, ...)."""
     import importlib
     import importlib.util
-    names = ["control.cli", "cli_analysis"]
+    names = ["control.cli", "cli_analysis", "sweep_cli"]
     return [importlib.import_module(f"{__package__}.{n}") for n in names
             if importlib.util.find_spec(f"{__package__}.{n}") is not None]
 
@@ -236,74 +230,6 @@ def cmd_simulate(args):
             print(f"{t[i]:>10.5f} " + " ".join(f"{v:>14.6e}" for v in y[i]))
 
 
-def _vary(text):
-    name, _, spec = text.partition("=")
-    parts = spec.split(":")
-    if not name or len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] != "log"):
-        raise ConfigError(f"--vary expects NAME=START:STOP:N[:log], got {text!r}")
-    from .parameters import parse_number
-    start, stop = parse_number(name, parts[0]), parse_number(name, parts[1])
-    try:
-        n = options.vary_count(parts[2])
-    except argparse.ArgumentTypeError as exc:
-        raise ConfigError(f"--vary: {exc}") from None
-    if not (np.isfinite(start) and np.isfinite(stop)):
-        raise ConfigError("--vary: need finite bounds")
-    if len(parts) == 4:
-        if start <= 0 or stop <= 0:
-            raise ConfigError("--vary: log spacing needs positive bounds")
-        return name.strip(), np.logspace(np.log10(start), np.log10(stop), n)
-    return name.strip(), np.linspace(start, stop, n)
-
-
-def cmd_sweep(args):
-    from .model import Model
-    from .sweep import sweep
-    if args.method != "exact" or args.modes is not None:
-        raise ConfigError("sweep tracks the exact roots only: --method and --modes do not apply")
-    out = prepare_out_dir(args.out) if args.out else None
-    model = Model(args.config, "exact", None, "compiled", _assumptions(args.assume) or None,
-                  progress=_progress)
-    name, values = _vary(args.vary)
-    base = _overrides(args.param)
-    known = set(model.parameter_names) | {g["name"] for g in model.meta["groups"]}
-    if name not in known:
-        raise ConfigError(f"unknown parameter {name!r} for {model.name}")
-    for v in (values[0], values[-1]):          # validate both ends before any work
-        model.resolve_parameters(args.set_name, {**base, name: v})
-    res = _solve("sweep", base, sweep, model.folder, name, values, base, k=args.k, hold=False,
-                 jobs=args.jobs, set_name=args.set_name)
-    if out is not None:
-        import tempfile
-        from .files import ensure_dir
-        ensure_dir(out)
-        fd, tmp = tempfile.mkstemp(prefix=".sweep.csv.", dir=out)
-        os.close(fd)
-        res.write_csv(tmp)
-        os.replace(tmp, out / "sweep.csv")
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        for i in range(args.k):
-            ax.plot(values, res.sorted[:, i], "-", lw=1.2, label=f"λ{i + 1}")
-        ax.set_xscale("log" if args.vary.endswith(":log") else "linear")
-        ax.set_xlabel(name)
-        ax.set_ylabel("λ")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-        save_figure_atomic(fig, out / "sweep.png", dpi=110, bbox_inches="tight")
-        print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
-    if args.json:
-        print(json.dumps({"parameter": name, "values": values.tolist(),
-                          "lambda": res.sorted.tolist(), "tracked": res.tracked.tolist(),
-                          "mac": res.mac.tolist()}))
-    elif not args.out:
-        for v, row in zip(values, res.sorted):
-            print(f"{v:>12.5g} " + " ".join(f"{x:>10.6f}" for x in row))
-    return 0
-
-
 def cmd_generate(args):
     from ..derive.config import CONFIG_DIR, load_config
     from ..templates import codegen
@@ -359,7 +285,6 @@ def cmd_report(args):
 
 
 COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_bode,
-            "sweep": cmd_sweep,
             "simulate": cmd_simulate, "generate": cmd_generate, "report": cmd_report}
 
 

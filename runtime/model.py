@@ -225,8 +225,11 @@ class Model:
         """First k roots of D(λ) (the generated C root finder)."""
         return self.eigenvalues_batch(np.asarray(p, float).reshape(1, -1), k, lam_max)[0]
 
-    def eigenvalues_batch(self, P, k, lam_max=None, step=ROOT_STEP, tol=ROOT_TOL):
-        """First k exact roots for each row of P (points × parameters), all in compiled C."""
+    def eigenvalues_batch(self, P, k, lam_max=None, step=ROOT_STEP, tol=ROOT_TOL, strict=True):
+        """First k exact roots for each row of P (points × parameters), all in compiled C.
+
+        ``strict=False`` returns ``(roots, found)`` instead of raising where fewer than k roots
+        lie below lambda_max: ``found[i]`` roots at point i (-1: D could not be evaluated)."""
         import ctypes
         if self.meta["exact"] is None:
             raise ConfigError(f"{self.name} has no continuum: no exact roots")
@@ -244,6 +247,8 @@ class Model:
         getattr(h, f"{self.name}_eigenvalues_batch")(
             P.shape[0], P.ctypes.data_as(dp), k, ROOT_LAM_MIN, lam_max, step, tol,
             roots.ctypes.data_as(dp), found.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        if not strict:
+            return roots, found
         if np.any(found < k):
             raise ConfigError(f"only {found.min()} roots below lambda_max = {lam_max:g}")
         return roots

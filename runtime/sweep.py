@@ -1,78 +1,64 @@
 """Parameter sweeps of the exact eigenvalues, with mode tracking through curve veering.
 
-Along a 1-D sweep the roots are found afresh at every point (bracketing never misses or
+Along a sweep the roots are found afresh at every point (bracketing never misses or
 duplicates one), then *tracked*: the k + 2 lowest modes of neighbouring points are paired by
 the modal assurance criterion MAC(a, b) = |φₐᵀφ_b|² / (|φₐ|²|φ_b|²) of their shapes (all fields
 sampled on a grid), solved as an assignment problem (scipy's linear_sum_assignment on 1 − MAC).
 Where two eigenvalue curves veer, the sorted index and the tracked branch part ways: both are
-reported. Points are spread over worker processes; progress goes to stderr.
+reported. On a grid of several parameters the modes are tracked along the last one.
+
+The points are cut into chunks and computed by an engine (:mod:`.sweep_engine`: this process,
+local processes, or a Dask cluster); tracking runs here, on the gathered chunks, so the result
+does not depend on the engine. Progress goes to stderr.
 """
 from __future__ import annotations
 
-import csv
-import os
+import itertools
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-SAMPLES = np.linspace(0.0, 1.0, 25)
+from .sweep_engine import engine
+from .sweep_tasks import (CONVERGED, SAMPLES, RootsTask, mode_vectors,  # noqa: F401 (API)
+                          worker_model)
+
+TRACK_EXTRA = 2             # modes beyond k offered to the assignment (a branch may leave k)
+MAX_CHUNK = 256             # points per task
 
 
 @dataclass
 class SweepResult:
-    name: str
-    values: np.ndarray          # the swept parameter
-    sorted: np.ndarray          # (points, k) eigenvalues in ascending order
-    tracked: np.ndarray         # (points, k) the branches that start as modes 1..k
-    mac: np.ndarray             # (points, k) MAC of each tracked branch with its predecessor
+    """Roots over a set of parameter points (a 1-D sweep, a grid or a sample).
+
+    ``names`` (d,) parameter names, ``points`` (n, d) their values; ``sorted`` (n, k) the
+    eigenvalues λ in ascending order; ``tracked`` and ``mac`` (n, k) the branches that start
+    as modes 1..k and their MAC with the predecessor (None when not tracked); ``status`` (n,)
+    per point: converged / fewer_roots / failed (:mod:`.sweep_tasks`)."""
+    names: tuple
+    points: np.ndarray
+    sorted: np.ndarray
+    tracked: np.ndarray | None
+    mac: np.ndarray | None
+    status: np.ndarray
+
+    @property
+    def name(self) -> str:
+        return self.names[0]
+
+    @property
+    def values(self) -> np.ndarray:
+        return self.points[:, 0]
 
     def write_csv(self, path):
-        k = self.sorted.shape[1]
-        with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow([self.name] + [f"lambda_{i + 1}" for i in range(k)]
-                       + [f"branch_{i + 1}" for i in range(k)] + [f"mac_{i + 1}" for i in range(k)])
-            for v, s, t, m in zip(self.values, self.sorted, self.tracked, self.mac):
-                w.writerow([f"{v:.10g}"] + [f"{x:.12g}" for x in s] + [f"{x:.12g}" for x in t]
-                           + [f"{x:.6f}" for x in m])
-
-
-def mode_vectors(model, lams, p):
-    """Shapes of the modes at roots ``lams``: every field sampled on SAMPLES, unit length
-    (MAC does not depend on the scale)."""
-    vecs = []
-    for lam in lams:
-        z = model.null_vector(lam, p)
-        v = np.concatenate([model.field_shape(lam, z, SAMPLES, p, field)
-                            for field in sorted(f["name"] for f in model.meta["fields"])])
-        vecs.append(v / np.linalg.norm(v))
-    return np.array(vecs)
+        from .sweep_io import write_csv
+        write_csv(self, path)
 
 
 def mac_matrix(A, B):
     return np.abs(A @ B.T) ** 2 / np.outer(np.sum(A * A, 1), np.sum(B * B, 1))
-
-
-def _point(args):
-    config, assumptions, p, k = args
-    model = _worker_model(config, assumptions)
-    lams = model.exact_roots(k + 2, p)
-    return lams, mode_vectors(model, lams, p)
-
-
-_MODELS = {}
-
-
-def _worker_model(config, assumptions):
-    key = (config, tuple(sorted((assumptions or {}).items())))
-    if key not in _MODELS:
-        from .model import Model
-        _MODELS[key] = Model(config, "exact", assumptions=assumptions)
-    return _MODELS[key]
 
 
 def progress_bar(done, total, t0, label, stream=None):
@@ -90,54 +76,87 @@ def progress_bar(done, total, t0, label, stream=None):
     stream.flush()
 
 
-def sweep(config, name, values, base: dict, k=5, jobs=None, assumptions=None, progress=True,
-          set_name=None):
-    """Eigenvalues λ₁..λ_k as ``name`` runs over ``values`` (other parameters from ``base``)."""
-    model = _worker_model(config, assumptions)
-    points = []
-    for v in values:
-        over = dict(base)
-        over[name] = v
-        points.append(model.params(over, set_name))
-    jobs = jobs or min(len(values), os.cpu_count() or 1)
+def chunks(P, workers: int):
+    """Rows of P in about 4 chunks per worker, at most MAX_CHUNK points each."""
+    size = int(min(MAX_CHUNK, max(1, -(-len(P) // (4 * max(1, workers))))))
+    return [P[i:i + size] for i in range(0, len(P), size)]
+
+
+def solve_points(config, P, k, assumptions=None, shapes=False, scheduler="processes",
+                 jobs=None, label="sweep", progress=True):
+    """Roots (n, k + extra), status (n,) and mode shapes (or None) of every row of P."""
+    extra = TRACK_EXTRA if shapes else 0
+    task = RootsTask(str(config), assumptions, k, extra, shapes)
+    jobs = jobs or (1 if len(P) == 1 else None)
+    parts = chunks(P, jobs or 2)
     t0 = time.perf_counter()
-    results = [None] * len(points)
-    tasks = [(config, assumptions, p, k) for p in points]
-    if jobs > 1:
-        with ProcessPoolExecutor(jobs) as ex:
-            for i, res in enumerate(ex.map(_point, tasks, chunksize=max(1, len(tasks) // (4 * jobs)))):
-                results[i] = res
-                if progress:
-                    progress_bar(i + 1, len(tasks), t0, f"sweep {name}")
-    else:
-        for i, task in enumerate(tasks):
-            results[i] = _point(task)
-            if progress:
-                progress_bar(i + 1, len(tasks), t0, f"sweep {name}")
-    return track(name, np.asarray(values, float), results, k)
+    bar = (lambda d, t: progress_bar(d, t, t0, label)) if progress else None
+    with engine(scheduler, jobs) as run:
+        results = run(task, parts, progress=bar)
+    roots = np.concatenate([r.roots for r in results])
+    status = np.concatenate([r.status for r in results])
+    vectors = np.concatenate([r.vectors for r in results]) if shapes else None
+    return roots, status, vectors
 
 
-def track(name, values, results, k):
-    """Pair modes of neighbouring points by MAC; branches start as the k lowest modes."""
-    n = len(results)
-    sorted_ = np.array([r[0][:k] for r in results])
-    tracked = np.zeros((n, k))
-    macs = np.ones((n, k))
-    idx = np.arange(k)           # which mode of the current point each branch follows
-    tracked[0] = results[0][0][idx]
-    for i in range(1, n):
-        prev_vecs = results[i - 1][1][idx]
-        lams, vecs = results[i]
-        mac = mac_matrix(prev_vecs, vecs)
-        row, col = linear_sum_assignment(1.0 - mac)
-        idx = col[np.argsort(row)]
-        tracked[i] = lams[idx]
-        macs[i] = mac[np.arange(k), idx]
-    return SweepResult(name, values, sorted_, tracked, macs)
+def sweep(config, name, values, base: dict, k=5, jobs=None, assumptions=None, progress=True,
+          set_name=None, scheduler="processes"):
+    """Eigenvalues λ₁..λ_k as ``name`` runs over ``values`` (other parameters from ``base``)."""
+    return grid(config, {name: values}, base, k, jobs, assumptions, progress, set_name, scheduler)
+
+
+def grid(config, axes: dict, base: dict, k=5, jobs=None, assumptions=None, progress=True,
+         set_name=None, scheduler="processes"):
+    """λ₁..λ_k on the grid of ``axes`` {name: values} (first name slowest), tracked along the
+    last axis; other parameters from ``base``."""
+    model = worker_model(config, assumptions)
+    names = tuple(axes)
+    points = np.array(list(itertools.product(*(np.asarray(v, float) for v in axes.values()))))
+    P = np.array([model.params({**base, **dict(zip(names, row))}, set_name) for row in points])
+    roots, status, vectors = solve_points(model.folder, P, k, None, True, scheduler, jobs,
+                                          f"sweep {', '.join(names)}", progress)
+    line = len(axes[names[-1]])
+    tracked, mac = np.zeros((len(P), k)), np.zeros((len(P), k))
+    for s in range(0, len(P), line):
+        tracked[s:s + line], mac[s:s + line] = track(roots[s:s + line], vectors[s:s + line],
+                                                     status[s:s + line], k)
+    return SweepResult(names, points, roots[:, :k], tracked, mac, status)
+
+
+def track(roots, vectors, status, k):
+    """Pair modes of neighbouring points by MAC; branches start as the k lowest modes.
+
+    ``roots`` (n, m ≥ k), ``vectors`` (n, m, samples); points whose status is not converged
+    get NaN branches, and the next converged point is paired with the last converged one.
+    Returns tracked λ and MAC, each (n, k)."""
+    n = len(roots)
+    tracked, macs = np.full((n, k), np.nan), np.full((n, k), np.nan)
+    prev = None
+    for i in range(n):
+        if status[i] != CONVERGED:
+            continue
+        if prev is None:
+            idx, mac_i = np.arange(k), np.ones(k)
+        else:
+            with np.errstate(invalid="ignore"):
+                mac = mac_matrix(prev, vectors[i])
+            row, col = linear_sum_assignment(1.0 - np.nan_to_num(mac, nan=-9.0))
+            idx = col[np.argsort(row)]
+            mac_i = mac[np.arange(k), idx]
+        tracked[i], macs[i] = roots[i, idx], mac_i
+        prev = vectors[i, idx]
+    return tracked, macs
 
 
 def grid_sweep(model, name_a, values_a, name_b, values_b, base: dict, k=5):
     """λ₁..λ_k on a 2-D grid (compiled root finder, no tracking): array (len_a, len_b, k)."""
+    P = grid_points(model, name_a, values_a, name_b, values_b, base)
+    roots = model.eigenvalues_batch(P, k)
+    return roots.reshape(len(values_a), len(values_b), k)
+
+
+def grid_points(model, name_a, values_a, name_b, values_b, base: dict):
+    """Parameter vectors (len_a · len_b, parameters) of a 2-D grid, b fastest."""
     def p_of(va, vb):
         return model.params({**base, name_a: va, name_b: vb})
 
@@ -149,8 +168,5 @@ def grid_sweep(model, name_a, values_a, name_b, values_b, base: dict, k=5):
     if not np.any(by_a & by_b):
         P = np.broadcast_to(pa[:, None, :], (len(values_a), len(values_b), pa.shape[1])).copy()
         P[:, :, by_b] = pb[None, :, by_b]
-        P = P.reshape(-1, pa.shape[1])
-    else:
-        P = np.array([p_of(va, vb) for va in values_a for vb in values_b])
-    roots = model.eigenvalues_batch(P, k)
-    return roots.reshape(len(values_a), len(values_b), k)
+        return P.reshape(-1, pa.shape[1])
+    return np.array([p_of(va, vb) for va in values_a for vb in values_b])

@@ -1,0 +1,71 @@
+"""Figures of parameter studies: λ along a sweep, λ₁ over a 2-D grid, Monte Carlo histograms.
+
+Each takes computed results and writes one PNG atomically (nothing is computed here).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .files import save_figure_atomic
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _axis_label(name, units):
+    unit = (units or {}).get(name, "")
+    return f"{name} [{unit}]" if unit and unit != "1" else f"{name} [-]"
+
+
+def sweep_png(path, res, log_axes, units=None):
+    """λ₁..λ_k against the swept parameter (1-D), or λ₁ as colour over a 2-D grid."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    if len(res.names) == 1:
+        for i in range(res.sorted.shape[1]):
+            ax.plot(res.values, res.sorted[:, i], "-", lw=1.2, label=f"λ{i + 1}")
+        ax.set_xscale("log" if log_axes[0] else "linear")
+        ax.set_ylabel("λ [-]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    else:
+        a, b = np.unique(res.points[:, 0]), np.unique(res.points[:, 1])
+        z = res.sorted[:, 0].reshape(len(a), len(b), -1)[:, :, 0]
+        mesh = ax.pcolormesh(b, a, z, shading="nearest")
+        fig.colorbar(mesh, ax=ax, label="λ₁ [-]")
+        ax.set_xscale("log" if log_axes[1] else "linear")
+        ax.set_yscale("log" if log_axes[0] else "linear")
+        ax.set_ylabel(_axis_label(res.names[0], units))
+        if len(res.names) > 2:
+            ax.set_title(f"first {len(a) * len(b)} points of the grid")
+    ax.set_xlabel(_axis_label(res.names[-1], units))
+    save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def histogram_png(path, values, ok, quantity, unit, title):
+    """One histogram per mode of ``values`` (n, k) over the rows with ``ok``, with the 5 %,
+    50 % and 95 % quantiles marked; x axis ``quantity [unit]``."""
+    plt = _plt()
+    k = values.shape[1]
+    fig, axes = plt.subplots(k, 1, figsize=(7, 1.9 * k + 0.6), squeeze=False)
+    for i, ax in enumerate(axes[:, 0]):
+        v = values[ok, i]
+        ax.hist(v, bins=min(60, max(10, int(np.sqrt(v.size)))), color="0.6",
+                label=f"mode {i + 1} (n = {v.size})")
+        for q, style in ((0.05, ":"), (0.5, "-"), (0.95, ":")):
+            if v.size:
+                ax.axvline(np.quantile(v, q), color="C3", ls=style, lw=1.2,
+                           label=f"{round(q * 100)} % quantile")
+        ax.set_xlabel(f"{quantity}{i + 1} [{unit}]")
+        ax.set_ylabel("count [-]")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title(title, fontsize=9)
+    fig.tight_layout()
+    save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
