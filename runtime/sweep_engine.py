@@ -23,7 +23,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from .errors import ConfigError
 
 SCHEDULERS = ("local", "processes", "dask")
-CONNECT_TIMEOUT = "3s"          # an unreachable scheduler is an error within seconds
+CONNECT_TIMEOUT = "2s"          # an unreachable scheduler is an error within seconds
 
 
 def parse_scheduler(text: str):
