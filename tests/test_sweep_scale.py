@@ -133,7 +133,7 @@ def test_monte_carlo_with_a_seed_is_reproducible_and_its_statistics_are_the_samp
     assert 8.0 < f1["q05"] < f1["q50"] < f1["q95"] < 10.0
     assert (a / "sweep.png").stat().st_size > 5000
     from flexsym.runtime.montecarlo import parse_dists, sample
-    d = parse_dists([MC[4]])
+    d = parse_dists([MC[5]])
     assert np.allclose(sample(d, 64, seed=7)[:, 0], rows["E"], rtol=1e-9)
     assert not np.allclose(sample(d, 64, seed=8)[:, 0], rows["E"], rtol=1e-3)
 
