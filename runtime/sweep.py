@@ -148,10 +148,22 @@ def track(roots, vectors, status, k):
     return tracked, macs
 
 
-def grid_sweep(model, name_a, values_a, name_b, values_b, base: dict, k=5):
-    """λ₁..λ_k on a 2-D grid (compiled root finder, no tracking): array (len_a, len_b, k)."""
+def grid_sweep(model, name_a, values_a, name_b, values_b, base: dict, k=5,
+               continuation=False):
+    """λ₁..λ_k on a 2-D grid (compiled root finder, no tracking): array (len_a, len_b, k).
+
+    ``continuation``: along each line of b, the roots of a point seed the next, with a
+    root-count certificate per point (:mod:`.continuation`); same roots to ~1e-13."""
     P = grid_points(model, name_a, values_a, name_b, values_b, base)
-    roots = model.eigenvalues_batch(P, k)
+    if continuation:
+        from .continuation import continue_grid
+        roots, status = continue_grid(model, P, k, len(values_b))
+        if np.any(status < 0):
+            from .errors import SolverError
+            raise SolverError(f"fewer than {k} roots below lambda_max at "
+                              f"{int(np.sum(status < 0))} grid points")
+    else:
+        roots = model.eigenvalues_batch(P, k)
     return roots.reshape(len(values_a), len(values_b), k)
 
 

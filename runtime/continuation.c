@@ -1,0 +1,205 @@
+/* Continuation of the roots of D(λ) = det M(λ) along lines of parameter points, with a
+ * root-count certificate per point (runtime/continuation.py builds and calls this file).
+ *
+ * Generic: M, dM/dλ and the fields' phase rates come from the generated CasADi function
+ * `characteristic` (λ, p) -> (M, B, C, G, rates, dM), handed over as a function pointer with its
+ * sizes; the cold root finder of the generated library is the fallback. Nothing here knows a
+ * configuration.
+ *
+ * Per point: seeds = the previous point's roots, extrapolated linearly along the line; Newton
+ * on D/D' from each; then the certificate — the sign changes of D on the phase-rule grid
+ * (no field's phase advances more than pi/8 per step, geometric 0.25 λ near 0; a node between
+ * every two continued roots and one just past the k-th) from lam_min, with the trough probe of
+ * the cold walk for a pair hidden between two nodes — must number exactly k, one bracket around
+ * each continued root. Where Newton fails, two seeds land on one root, or the count differs,
+ * the point is solved by the cold walk instead (status 1). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef long long int cint;
+typedef int (*cfun)(const double** arg, double** res, cint* iw, double* w, int mem);
+typedef int (*coldfun)(const double* p, int k, double lam_min, double lam_max, double step,
+                       double tol, double* roots);
+
+typedef struct {
+  cfun f;
+  int n, nb, nc, ng, nf;           /* M is n x n; B, C, G, rates sizes */
+  double *M, *B, *C, *G, *rates, *dM, *work, *w;
+  cint* iw;
+} model_t;
+
+#define PHASE_STEP 0.39269908169872414   /* pi / 8 */
+#define GEOMETRIC 0.25
+
+static double det(double* a, int n) {
+  double d = 1.0;
+  for (int k = 0; k < n; ++k) {
+    int piv = k;
+    double big = fabs(a[k + k * n]);
+    for (int i = k + 1; i < n; ++i)
+      if (fabs(a[i + k * n]) > big) { big = fabs(a[i + k * n]); piv = i; }
+    if (big == 0.0) return 0.0;
+    if (piv != k) {
+      for (int j = 0; j < n; ++j) {
+        double t = a[k + j * n]; a[k + j * n] = a[piv + j * n]; a[piv + j * n] = t;
+      }
+      d = -d;
+    }
+    double p = a[k + k * n];
+    d *= p;
+    for (int i = k + 1; i < n; ++i) {
+      double f = a[i + k * n] / p;
+      for (int j = k + 1; j < n; ++j) a[i + j * n] -= f * a[k + j * n];
+    }
+  }
+  return d;
+}
+
+/* D, (dD when not NULL) D' and the largest phase rate at λ; 1 on failure. */
+static int eval(model_t* m, double lam, const double* p, double* D, double* dD, double* rate) {
+  const double* arg[2] = {&lam, p};
+  double* res[6] = {m->M, m->B, m->C, m->G, m->rates, m->dM};
+  int n = m->n;
+  if (m->f(arg, res, m->iw, m->w, 0)) return 1;
+  *rate = 0.0;
+  for (int i = 0; i < m->nf; ++i)
+    if (fabs(m->rates[i]) > *rate) *rate = fabs(m->rates[i]);
+  memcpy(m->work, m->M, sizeof(double) * n * n);
+  *D = det(m->work, n);
+  if (dD) {
+    double s = 0.0;
+    for (int r = 0; r < n; ++r) {
+      memcpy(m->work, m->M, sizeof(double) * n * n);
+      for (int j = 0; j < n; ++j) m->work[r + j * n] = m->dM[r + j * n];
+      s += det(m->work, n);
+    }
+    *dD = s;
+  }
+  return !isfinite(*D) || (dD && !isfinite(*dD));
+}
+
+static double next_step(double a, double rate) {
+  double h = rate > 0 ? PHASE_STEP / rate : PHASE_STEP;
+  if (h > PHASE_STEP) h = PHASE_STEP;
+  if (h > GEOMETRIC * a) h = GEOMETRIC * a;
+  return h;
+}
+
+/* Newton from x; 0 and the root in *out when the step falls below tol·max(1, x). */
+static int newton(model_t* m, const double* p, double x, double tol, double* out) {
+  double D, dD, rate;
+  for (int it = 0; it < 30; ++it) {
+    if (eval(m, x, p, &D, &dD, &rate) || dD == 0.0) return 1;
+    double dx = D / dD;
+    x -= dx;
+    if (!(x > 0)) return 1;
+    if (fabs(dx) <= tol * (x > 1.0 ? x : 1.0)) { *out = x; return 0; }
+  }
+  return 1;
+}
+
+/* Extremum of D in [a, b] by bisection on the sign of D' (as the cold walk). */
+static double extremum(model_t* m, const double* p, double a, double b) {
+  double D, da, dm, rate;
+  eval(m, a, p, &D, &da, &rate);
+  for (int it = 0; it < 60; ++it) {
+    double c = 0.5 * (a + b);
+    eval(m, c, p, &D, &dm, &rate);
+    if ((dm > 0) == (da > 0)) { a = c; da = dm; } else b = c;
+  }
+  return 0.5 * (a + b);
+}
+
+/* The certificate: exactly k sign changes (or probed pairs) of D on the phase-rule grid up
+ * to the interval holding x[k-1], the i-th bracket holding x[i]. 0 when certified. */
+static int certify(model_t* m, const double* p, int k, const double* x, double lam_min) {
+  double a = lam_min, Da, Db, rate, prev = NAN, Dprev = NAN;
+  double top = x[k - 1] * (1.0 + 1e-7);   /* just past the k-th root: the last node */
+  int count = 0, next = 0;                /* next: the first root not yet passed by a node */
+  if (eval(m, a, p, &Da, NULL, &rate)) return 1;
+  while (a < top) {
+    double b = a + next_step(a, rate);
+    /* nodes between consecutive roots are mandatory: each root has its own interval */
+    while (next < k && x[next] <= a) ++next;
+    if (next + 1 < k && b > x[next + 1]) b = 0.5 * (x[next] + x[next + 1]);
+    if (b > top) b = top;
+    if (eval(m, b, p, &Db, NULL, &rate)) return 1;
+    if (Da == 0.0 || ((Da < 0) != (Db < 0) && Db != 0.0)) {
+      if (count >= k || x[count] < a || x[count] > b) return 1;
+      ++count;
+    } else if (!isnan(Dprev) && (Dprev < 0) == (Da < 0) && (Da < 0) == (Db < 0) &&
+               fabs(Da) < fabs(Dprev) && fabs(Da) < fabs(Db)) {
+      double c = extremum(m, p, prev, b), Dc, r2;
+      eval(m, c, p, &Dc, NULL, &r2);
+      if (Dc == 0.0 || (Dc < 0) != (Da < 0)) {
+        if (count + 2 > k || x[count] < prev || x[count] > c || x[count + 1] < c ||
+            x[count + 1] > b) return 1;
+        count += 2;
+      }
+    }
+    prev = a; Dprev = Da;
+    a = b; Da = Db;
+  }
+  return count != k;
+}
+
+static int cmp(const void* a, const void* b) {
+  double u = *(const double*)a, v = *(const double*)b;
+  return (u > v) - (u < v);
+}
+
+/* One point from seeds; 0 when continued and certified. */
+static int advance(model_t* m, const double* p, int k, const double* seed, double lam_min,
+                   double tol, double* out) {
+  for (int i = 0; i < k; ++i)
+    if (newton(m, p, seed[i], tol, &out[i])) return 1;
+  qsort(out, k, sizeof(double), cmp);
+  for (int i = 0; i + 1 < k; ++i)      /* two seeds on one root: the cold walk decides */
+    if (out[i + 1] - out[i] <= 1e-8 * out[i + 1]) return 1;
+  if (out[0] <= lam_min) return 1;
+  return certify(m, p, k, out, lam_min);
+}
+
+/* Lines of n_line points each (P row-major, n_lines * n_line rows of n_params); roots
+ * (rows, k); status per row: 0 continued + certified, 1 cold walk, -1 cold walk found < k. */
+int flexsym_continue_lines(cfun f, coldfun cold, const int* sizes, int n_lines, int n_line,
+                           int n_params, const double* P, int k, double lam_min,
+                           double lam_max, double step, double tol, double* roots,
+                           int* status) {
+  model_t m;
+  m.f = f;
+  m.n = sizes[0]; m.nb = sizes[1]; m.nc = sizes[2]; m.ng = sizes[3]; m.nf = sizes[4];
+  int n = m.n;
+  double* buf = malloc(sizeof(double) * (3 * n * n + m.nb + m.nc + m.ng + m.nf + sizes[6] + 1));
+  cint* iw = malloc(sizeof(cint) * (sizes[5] + 1));
+  double* seed = malloc(sizeof(double) * k);
+  if (!buf || !iw || !seed) { free(buf); free(iw); free(seed); return -1; }
+  m.M = buf; m.dM = buf + n * n; m.work = buf + 2 * n * n; m.B = buf + 3 * n * n;
+  m.C = m.B + m.nb; m.G = m.C + m.nc; m.rates = m.G + m.ng; m.w = m.rates + m.nf; m.iw = iw;
+  for (int l = 0; l < n_lines; ++l) {
+    for (int j = 0; j < n_line; ++j) {
+      long row = (long)l * n_line + j;
+      const double* p = P + row * n_params;
+      double* r = roots + row * k;
+      int ok1 = j >= 1 && status[row - 1] >= 0, ok2 = j >= 2 && status[row - 2] >= 0;
+      if (ok1) {
+        for (int i = 0; i < k; ++i)
+          seed[i] = ok2 ? 2.0 * r[i - k] - r[i - 2 * k] : r[i - k];
+        if (ok2) {             /* the extrapolation must keep the order */
+          for (int i = 0; i + 1 < k; ++i)
+            if (!(seed[i] < seed[i + 1]) || !(seed[i] > 0)) { ok2 = 0; break; }
+          if (!ok2) for (int i = 0; i < k; ++i) seed[i] = r[i - k];
+        }
+        if (advance(&m, p, k, seed, lam_min, tol, r) == 0) { status[row] = 0; continue; }
+      }
+      int found = cold(p, k, lam_min, lam_max, step, tol, r);
+      status[row] = found >= k ? 1 : -1;
+      for (int i = found > 0 ? found : 0; i < k; ++i) r[i] = NAN;
+    }
+  }
+  free(buf); free(iw); free(seed);
+  return 0;
+}
+
+const char* flexsym_continuation_hash(void) { return FLEXSYM_SOURCE_HASH; }
