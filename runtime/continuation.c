@@ -86,15 +86,16 @@ static double next_step(double a, double rate) {
   return h;
 }
 
-/* Newton from x; 0 and the root in *out when the step falls below tol·max(1, x). */
+/* Newton from x; 0 and the root in *out once a step is below sqrt(tol)·max(1, x): Newton
+ * converges quadratically, so the error after that step is ~ |D''/2D'| step² ≲ tol·x. */
 static int newton(model_t* m, const double* p, double x, double tol, double* out) {
-  double D, dD, rate;
+  double D, dD, rate, accept = sqrt(tol) * 0.1;
   for (int it = 0; it < 30; ++it) {
     if (eval(m, x, p, &D, &dD, &rate) || dD == 0.0) return 1;
     double dx = D / dD;
     x -= dx;
     if (!(x > 0)) return 1;
-    if (fabs(dx) <= tol * (x > 1.0 ? x : 1.0)) { *out = x; return 0; }
+    if (fabs(dx) <= accept * (x > 1.0 ? x : 1.0)) { *out = x; return 0; }
   }
   return 1;
 }
