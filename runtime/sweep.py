@@ -76,19 +76,22 @@ def progress_bar(done, total, t0, label, stream=None):
     stream.flush()
 
 
-def chunks(P, workers: int):
-    """Rows of P in about 4 chunks per worker, at most MAX_CHUNK points each."""
+def chunks(P, workers: int, line: int = 1):
+    """Rows of P in about 4 chunks per worker, at most MAX_CHUNK points each (but whole runs
+    of ``line`` rows)."""
     size = int(min(MAX_CHUNK, max(1, -(-len(P) // (4 * max(1, workers))))))
+    size = max(line, size // line * line)
     return [P[i:i + size] for i in range(0, len(P), size)]
 
 
 def solve_points(config, P, k, assumptions=None, shapes=False, scheduler="processes",
-                 jobs=None, label="sweep", progress=True):
-    """Roots (n, k + extra), status (n,) and mode shapes (or None) of every row of P."""
+                 jobs=None, label="sweep", progress=True, line=0):
+    """Roots (n, k + extra), status (n,) and mode shapes (or None) of every row of P;
+    ``line`` > 0: roots by continuation along consecutive runs of ``line`` rows."""
     extra = TRACK_EXTRA if shapes else 0
-    task = RootsTask(str(config), assumptions, k, extra, shapes)
+    task = RootsTask(str(config), assumptions, k, extra, shapes, line)
     jobs = jobs or (1 if len(P) == 1 else None)
-    parts = chunks(P, jobs or 2)
+    parts = chunks(P, jobs or 2, max(1, line))
     t0 = time.perf_counter()
     bar = (lambda d, t: progress_bar(d, t, t0, label)) if progress else None
     with engine(scheduler, jobs) as run:
@@ -106,16 +109,18 @@ def sweep(config, name, values, base: dict, k=5, jobs=None, assumptions=None, pr
 
 
 def grid(config, axes: dict, base: dict, k=5, jobs=None, assumptions=None, progress=True,
-         set_name=None, scheduler="processes"):
+         set_name=None, scheduler="processes", continuation=False):
     """λ₁..λ_k on the grid of ``axes`` {name: values} (first name slowest), tracked along the
-    last axis; other parameters from ``base``."""
+    last axis; other parameters from ``base``. ``continuation``: roots continued along the
+    last axis (certified per point, :mod:`.continuation`) instead of bracketed afresh."""
     model = worker_model(config, assumptions)
     names = tuple(axes)
     points = np.array(list(itertools.product(*(np.asarray(v, float) for v in axes.values()))))
     P = np.array([model.params({**base, **dict(zip(names, row))}, set_name) for row in points])
-    roots, status, vectors = solve_points(model.folder, P, k, None, True, scheduler, jobs,
-                                          f"sweep {', '.join(names)}", progress)
     line = len(axes[names[-1]])
+    roots, status, vectors = solve_points(model.folder, P, k, None, True, scheduler, jobs,
+                                          f"sweep {', '.join(names)}", progress,
+                                          line if continuation else 0)
     tracked, mac = np.zeros((len(P), k)), np.zeros((len(P), k))
     for s in range(0, len(P), line):
         tracked[s:s + line], mac[s:s + line] = track(roots[s:s + line], vectors[s:s + line],

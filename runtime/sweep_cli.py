@@ -2,6 +2,7 @@
 
     flexsym sweep CONFIG --vary NAME=START:STOP:N[:log] [--vary ...] [-k K] [--out DIR]
         [--scheduler local|processes|dask[:ADDRESS]] [--jobs J] [--format csv|parquet]
+        [--continuation]
     flexsym sweep CONFIG --sample N --dist NAME=KIND:A:B[%][,...] [--seed S] [--lhs] [...]
 
 One ``--vary`` is a 1-D sweep, several a grid (first slowest; modes tracked along the last).
@@ -41,6 +42,9 @@ def register(sub, common):
                     help="local | processes | dask (a LocalCluster) | dask:ADDRESS")
     sw.add_argument("--format", default="csv", choices=["csv", "parquet"],
                     help="parquet: also DIR/sweep.parquet")
+    sw.add_argument("--continuation", action="store_true",
+                    help="roots continued along the last --vary (certified per point; "
+                         "the cold walk where the certificate fails)")
     sw.add_argument("--out", default=None, help="folder for sweep.csv and sweep.png")
 
 
@@ -75,6 +79,9 @@ def _check_args(args):
     if args.sample is None:
         if args.dist or args.lhs:
             raise ConfigError("--dist and --lhs go with --sample N")
+    elif args.continuation:
+        raise ConfigError("--continuation follows the last --vary; a sample has no lines")
+    if args.sample is None:
         axes = dict(_vary(v) for v in args.vary)
         if len(axes) != len(args.vary):
             raise ConfigError("--vary: a parameter is given twice")
@@ -110,7 +117,8 @@ def cmd_sweep(args):
             model.resolve_parameters(args.set_name, {**base, name: v})
     from .sweep import grid
     res = _solve("sweep", base, grid, model.folder, axes, base, k=args.k, hold=False,
-                 jobs=args.jobs, set_name=args.set_name, scheduler=args.scheduler)
+                 jobs=args.jobs, set_name=args.set_name, scheduler=args.scheduler,
+                 continuation=args.continuation)
     if out is not None:
         from .sweep_io import write_csv, write_parquet
         from .sweep_plot import sweep_png

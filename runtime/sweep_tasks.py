@@ -63,13 +63,19 @@ class RootsTask:
     k: int
     extra: int = 0
     shapes: bool = False
+    line: int = 0             # > 0: continuation along runs of ``line`` points (the chunk holds whole lines)
 
     def __call__(self, P) -> ChunkResult:
         model = worker_model(self.config, self.assumptions)
         P = np.asarray(P, float)
         n = self.k + self.extra
         with np.errstate(all="ignore"):
-            roots, found = model.eigenvalues_batch(P, n, strict=False)
+            if self.line:
+                from .continuation import continue_grid
+                roots, _ = continue_grid(model, P, n, self.line)
+                found = np.sum(np.isfinite(roots), axis=1)
+            else:
+                roots, found = model.eigenvalues_batch(P, n, strict=False)
         roots = roots.copy()
         for i, f in enumerate(found):
             roots[i, max(f, 0):] = np.nan
