@@ -36,13 +36,15 @@ class SweepResult:
     ``names`` (d,) parameter names, ``points`` (n, d) their values; ``sorted`` (n, k) the
     eigenvalues λ in ascending order; ``tracked`` and ``mac`` (n, k) the branches that start
     as modes 1..k and their MAC with the predecessor (None when not tracked); ``status`` (n,)
-    per point: converged / fewer_roots / failed (:mod:`.sweep_tasks`)."""
+    per point: converged / fewer_roots / failed (:mod:`.sweep_tasks`); ``extra`` further
+    columns (closed-loop damping of a Monte Carlo)."""
     names: tuple
     points: np.ndarray
     sorted: np.ndarray
     tracked: np.ndarray | None
     mac: np.ndarray | None
     status: np.ndarray
+    extra: dict | None = None   # more per-point columns {name: (n,) array}, before status
 
     @property
     def name(self) -> str:

@@ -42,6 +42,11 @@ def register(sub, common):
                     help="local | processes | dask (a LocalCluster) | dask:ADDRESS")
     sw.add_argument("--format", default="csv", choices=["csv", "parquet"],
                     help="parquet: also DIR/sweep.parquet")
+    sw.add_argument("--controller", default=None, metavar="NAME|FILE",
+                    help="with --sample: closed-loop damping of the flexible modes under this "
+                         "controller (gains designed at the nominal point, then held)")
+    sw.add_argument("--zeta", type=float, default=0.01,
+                    help="modal damping of the plant with --controller")
     sw.add_argument("--continuation", action="store_true",
                     help="roots continued along the last --vary (certified per point; "
                          "the cold walk where the certificate fails)")
@@ -71,8 +76,10 @@ def _vary(text):
 def _check_args(args):
     from .montecarlo import check_samples, parse_dists
     from .sweep_engine import parse_scheduler
-    if args.method != "exact" or args.modes is not None:
+    if (args.method != "exact" or args.modes is not None) and args.controller is None:
         raise ConfigError("sweep tracks the exact roots only: --method and --modes do not apply")
+    if args.controller is not None and args.sample is None:
+        raise ConfigError("--controller goes with --sample N")
     parse_scheduler(args.scheduler)
     if bool(args.vary) == (args.sample is not None):
         raise ConfigError("sweep needs --vary NAME=START:STOP:N[:log] or --sample N (not both)")

@@ -1,7 +1,8 @@
 """Sweep results on disk: CSV for small runs, Parquet (pyarrow) for large ones.
 
 Columns, in order: the parameters of the points (their names), ``lambda_1..k`` (sorted roots),
-``branch_1..k`` and ``mac_1..k`` (tracked branches and their MAC, when tracked), ``status``
+``branch_1..k`` and ``mac_1..k`` (tracked branches and their MAC, when tracked), with a
+controller ``zeta_cl_1..k`` and ``stable`` (closed-loop damping of a Monte Carlo), ``status``
 (converged / fewer_roots / failed). CSV prints parameters to 10, roots to 12 significant digits
 and MAC to 6 decimals; Parquet keeps every float64 bit. Both are written atomically.
 """
@@ -23,12 +24,15 @@ def columns(res) -> dict:
     if res.tracked is not None:
         cols.update({f"branch_{i + 1}": res.tracked[:, i] for i in range(k)})
         cols.update({f"mac_{i + 1}": res.mac[:, i] for i in range(k)})
+    cols.update(res.extra or {})
     cols["status"] = np.asarray(res.status, dtype=str)
     return cols
 
 
 def _fmt(name):
-    if name.startswith(("lambda_", "branch_")):
+    if name == "stable":
+        return "{:d}"
+    if name.startswith(("lambda_", "branch_", "zeta_cl_")):
         return "{:.12g}"
     return "{:.6f}" if name.startswith("mac_") else "{:.10g}"
 
@@ -55,8 +59,11 @@ def write_parquet(res, path, metadata: dict | None = None):
     import pyarrow as pa
     import pyarrow.parquet as pq
     cols = columns(res)
-    arrays = {n: (pa.array(v).dictionary_encode() if n == "status" else pa.array(v, pa.float64()))
-              for n, v in cols.items()}
+    def array(n, v):
+        if n == "status":
+            return pa.array(v).dictionary_encode()
+        return pa.array(v, pa.bool_() if v.dtype == bool else pa.float64())
+    arrays = {n: array(n, v) for n, v in cols.items()}
     table = pa.table(arrays)
     if metadata:
         table = table.replace_schema_metadata({str(k): str(v) for k, v in metadata.items()})

@@ -53,6 +53,33 @@ def frequencies_hz(model, roots, P):
     return f
 
 
+def _closed_loop(args, model, res, P):
+    """Adds zeta_cl_1..k and stable to ``res`` (status: the worse of roots and loop)."""
+    import time
+
+    from .sweep import progress_bar
+    from .sweep_engine import engine
+    from .sweep_loop import loop_damping
+    method = "assumed_modes" if args.method == "exact" else args.method
+    valid = np.all(np.isfinite(P), axis=1)
+    t0 = time.perf_counter()
+    with engine(args.scheduler, args.jobs) as run:
+        z, stable, status, gains = loop_damping(
+            run, model.folder, method, args.modes, args.controller, args.zeta, args.k, P, valid,
+            model.params(dict(_base(args)), args.set_name),
+            lambda d, t: progress_bar(d, t, t0, "closed loop"))
+    res.extra = {**{f"zeta_cl_{i + 1}": z[:, i] for i in range(args.k)}, "stable": stable}
+    worse = {"converged": 0, "fewer_roots": 1, "failed": 2}
+    res.status = np.array([a if worse[a] >= worse[b] else b for a, b in zip(res.status, status)],
+                          dtype=object)
+    return gains
+
+
+def _base(args):
+    from .cli_args import _overrides
+    return _overrides(args.param)
+
+
 def run_montecarlo(args, model, base, dists, out):
     """The CLI's Monte Carlo: compute, summarise, write files, print."""
     from . import montecarlo as mc
@@ -60,8 +87,11 @@ def run_montecarlo(args, model, base, dists, out):
     from .sweep_cli import _report_status
     res, P = _solve("monte carlo", base, montecarlo, model, dists, args.sample, base, args.k,
                     args.seed, args.lhs, args.set_name, args.scheduler, args.jobs, hold=False)
-    ok = res.status == "converged"
     k = args.k
+    gains = None
+    if args.controller is not None:
+        gains = _closed_loop(args, model, res, P)
+    ok = res.status == "converged"
     stats = {"lambda": mc.summary(res.sorted, ok, [f"lambda_{i + 1}" for i in range(k)])}
     timed = model.unit_of("time", args.set_name) == "s"
     if timed:
@@ -73,6 +103,11 @@ def run_montecarlo(args, model, base, dists, out):
            "converged": int(ok.sum()),
            "status": {s: int(np.sum(res.status == s)) for s in ("converged", "fewer_roots", "failed")},
            "statistics": stats}
+    if gains is not None:
+        z = np.column_stack([res.extra[f"zeta_cl_{i + 1}"] for i in range(k)])
+        stats["closed_loop_damping"] = mc.summary(z, ok, [f"zeta_cl_{i + 1}" for i in range(k)])
+        doc.update({"controller": args.controller, "gains": gains, "plant_zeta": args.zeta,
+                    "stable": int(np.sum(res.extra["stable"] & ok))})
     if out is not None:
         from .files import ensure_dir, write_text_atomic
         from .sweep_io import write_csv, write_parquet
@@ -87,7 +122,11 @@ def run_montecarlo(args, model, base, dists, out):
             histogram_png(out / "sweep.png", f, ok, "f", "Hz", title)
         else:
             histogram_png(out / "sweep.png", res.sorted, ok, "λ", "-", title)
-        print(f"wrote {out / 'sweep.csv'}, {out / 'summary.json'} and {out / 'sweep.png'}")
+        if gains is not None:
+            histogram_png(out / "damping.png", z, ok, "ζ_cl,", "-",
+                          f"{model.name}: closed-loop damping under {args.controller}")
+        print(f"wrote {out / 'sweep.csv'}, {out / 'summary.json'} and {out / 'sweep.png'}"
+              + (f" and {out / 'damping.png'}" if gains is not None else ""))
     _report_status(res.status)
     if args.json:
         print(json.dumps(doc))

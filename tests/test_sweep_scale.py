@@ -172,3 +172,23 @@ def test_bad_study_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys,
     err = capsys.readouterr().err.strip()
     assert err.startswith("flexsym: error:") and "\n" not in err
     assert not out.exists()
+
+
+def test_monte_carlo_of_closed_loop_damping_under_a_fixed_controller(capsys):
+    """pd gains designed at the nominal point and held: a stiffer beam (E +10 %) raises ω₁
+    while the rate gain stays, so the first mode's closed-loop damping changes; every sample
+    is stable and the nominal-point damping lies inside the sample's range."""
+    assert main(["sweep", "hub_beam", "--sample", "6", "--dist", "E=uniform:3e7:10%",
+                 "--controller", "pd", "-k", "2", "--scheduler", "local", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["stable"] == 6 and set(doc["gains"]) == {"kp", "kd"}
+    z = doc["statistics"]["closed_loop_damping"]
+    assert 0 < z["zeta_cl_2"]["min"] < z["zeta_cl_2"]["max"] < 1
+    import flexsym
+    from flexsym.runtime.control import closed_loop, design, flexible_damping, load_controller
+    from flexsym.runtime.control import make_plant
+    m = flexsym.load("hub_beam", "assumed_modes")
+    ctrl = load_controller("pd", {})
+    plant = make_plant(m, m.params(), 0.01, ctrl.input, ctrl.regulator)
+    z0 = flexible_damping(plant, closed_loop(plant, design(ctrl, plant).realize()), 1)[0]
+    assert z["zeta_cl_1"]["min"] < z0 < z["zeta_cl_1"]["max"]

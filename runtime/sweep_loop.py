@@ -1,0 +1,88 @@
+"""Robustness of a closed loop over a Monte Carlo sample: damping of the flexible modes.
+
+``flexsym sweep CONFIG --sample N --dist ... --controller pd`` designs the controller once at
+the nominal parameters (:mod:`.control`), then holds its gains fixed (an ``lqg`` controller
+holds its weights and is re-solved per sample) and, at every sample, forms the sampled closed
+loop of the truncated plant (assumed modes unless ``--method``/``--modes`` say otherwise) and
+reports ζ of the closed-loop poles nearest the first k open-loop flexible modes, and whether
+the loop is stable. Chunks of samples run on the same engines as the eigenvalues.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError
+from .sweep_tasks import CONVERGED, FAILED, FEWER
+
+_LOOPS = {}
+
+
+def _loop_model(folder, method, n):
+    key = (str(folder), method, n)
+    if key not in _LOOPS:
+        from pathlib import Path
+
+        from .model import Model
+        _LOOPS[key] = Model(Path(str(folder)), method, n)
+    return _LOOPS[key]
+
+
+@dataclass
+class LoopTask:
+    """ζ (points, k) and stability (points,) of the closed loop at each row of P."""
+    folder: str
+    method: str
+    n: int | None
+    controller: str
+    gains: dict
+    zeta: float
+    k: int
+
+    def __call__(self, P):
+        from .control import closed_loop, design, flexible_damping, load_controller, make_plant
+        model = _loop_model(self.folder, self.method, self.n)
+        ctrl = load_controller(self.controller, {})
+        damping = np.full((len(P), self.k), np.nan)
+        stable = np.zeros(len(P), bool)
+        status = np.full(len(P), FAILED, dtype=object)
+        for i, p in enumerate(np.asarray(P, float)):
+            try:
+                with np.errstate(all="ignore"):
+                    plant = make_plant(model, p, self.zeta, ctrl.input, ctrl.regulator)
+                    cl = closed_loop(plant, design(ctrl, plant).realize(self.gains))
+                    z = flexible_damping(plant, cl, self.k)
+            except (ConfigError, RuntimeError, ValueError, np.linalg.LinAlgError):
+                continue
+            damping[i, :len(z)] = z
+            stable[i] = cl.stable
+            status[i] = CONVERGED if len(z) == self.k and np.all(np.isfinite(z)) else FEWER
+        return damping, stable, status
+
+
+def nominal_gains(folder, method, n, controller, zeta, p0) -> dict:
+    """The controller's gains designed at the nominal parameter vector p0."""
+    from .control import design, load_controller, make_plant
+    model = _loop_model(folder, method, n)
+    ctrl = load_controller(controller, {})
+    plant = make_plant(model, p0, zeta, ctrl.input, ctrl.regulator)
+    return {k: float(v) for k, v in design(ctrl, plant).realize().gains.items()}
+
+
+def loop_damping(run, folder, method, n, controller, zeta, k, P, valid, p0, progress=None):
+    """(damping (n, k), stable (n,), status (n,)) over the rows of P with ``valid``, by the
+    engine ``run`` (:func:`.sweep_engine.engine`)."""
+    from .sweep import chunks
+    gains = nominal_gains(folder, method, n, controller, zeta, p0)
+    task = LoopTask(str(folder), method, n, controller, gains, zeta, k)
+    damping = np.full((len(P), k), np.nan)
+    stable = np.zeros(len(P), bool)
+    status = np.full(len(P), FAILED, dtype=object)
+    rows = np.nonzero(valid)[0]
+    if len(rows):
+        parts = run(task, chunks(P[rows], 2), progress=progress)
+        damping[rows] = np.concatenate([d for d, _, _ in parts])
+        stable[rows] = np.concatenate([s for _, s, _ in parts])
+        status[rows] = np.concatenate([s for _, _, s in parts])
+    return damping, stable, status, gains
