@@ -24,6 +24,7 @@ from .errors import ConfigError
 
 SCHEDULERS = ("local", "processes", "dask")
 CONNECT_TIMEOUT = "2s"          # an unreachable scheduler is an error within seconds
+WORKER_TIMEOUT = 30             # s to wait for the first worker of a fresh cluster
 
 
 def parse_scheduler(text: str):
@@ -98,7 +99,11 @@ def _dask_client(address, jobs):
                           f"({type(exc).__name__})") from None
     try:
         if not client.scheduler_info().get("workers"):
-            client.wait_for_workers(1, timeout=30)
+            try:
+                client.wait_for_workers(1, timeout=WORKER_TIMEOUT)
+            except (TimeoutError, OSError):
+                raise ConfigError(f"--scheduler: the Dask scheduler at {address} has no "
+                                  f"workers (waited {WORKER_TIMEOUT} s)") from None
         yield client
     finally:
         client.close()
