@@ -6,7 +6,7 @@
  * sizes; the cold root finder of the generated library is the fallback. Nothing here knows a
  * configuration.
  *
- * Per point: seeds = the previous point's roots, extrapolated linearly along the line; Newton
+ * Per point: seeds = the previous points' roots, extrapolated (quadratically) along the line; Newton
  * on D/D' from each; then the certificate — the sign changes of D on the phase-rule grid
  * (no field's phase advances more than pi/8 per step, geometric 0.25 λ near 0; a node between
  * every two continued roots and one just past the k-th) from lam_min, with the trough probe of
@@ -184,9 +184,12 @@ int flexsym_continue_lines(cfun f, coldfun cold, const int* sizes, int n_lines, 
       const double* p = P + row * n_params;
       double* r = roots + row * k;
       int ok1 = j >= 1 && status[row - 1] >= 0, ok2 = j >= 2 && status[row - 2] >= 0;
+      int ok3 = ok2 && j >= 3 && status[row - 3] >= 0;
       if (ok1) {
+        /* polynomial extrapolation through the last 1, 2 or 3 points (uniform in the index) */
         for (int i = 0; i < k; ++i)
-          seed[i] = ok2 ? 2.0 * r[i - k] - r[i - 2 * k] : r[i - k];
+          seed[i] = ok3 ? 3.0 * (r[i - k] - r[i - 2 * k]) + r[i - 3 * k]
+                  : ok2 ? 2.0 * r[i - k] - r[i - 2 * k] : r[i - k];
         if (ok2) {             /* the extrapolation must keep the order */
           for (int i = 0; i + 1 < k; ++i)
             if (!(seed[i] < seed[i + 1]) || !(seed[i] > 0)) { ok2 = 0; break; }
