@@ -12,7 +12,8 @@
  * every two continued roots and one just past the k-th) from lam_min, with the trough probe of
  * the cold walk for a pair hidden between two nodes — must number exactly k, one bracket around
  * each continued root. Where Newton fails, two seeds land on one root, or the count differs,
- * the point is solved by the cold walk instead (status 1). */
+ * the point is tried once more from the previous roots themselves, then solved by the cold
+ * walk (status 1). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -196,6 +197,10 @@ int flexsym_continue_lines(cfun f, coldfun cold, const int* sizes, int n_lines, 
           if (!ok2) for (int i = 0; i < k; ++i) seed[i] = r[i - k];
         }
         if (advance(&m, p, k, seed, lam_min, tol, r) == 0) { status[row] = 0; continue; }
+        if (ok2) {             /* an extrapolation across a jump: the last roots as seeds */
+          for (int i = 0; i < k; ++i) seed[i] = r[i - k];
+          if (advance(&m, p, k, seed, lam_min, tol, r) == 0) { status[row] = 0; continue; }
+        }
       }
       int found = cold(p, k, lam_min, lam_max, step, tol, r);
       status[row] = found >= k ? 1 : -1;
