@@ -102,7 +102,7 @@ def bench_engines(m, P, k=K):
     """solve_points on every engine: identical roots, time per point."""
     from flexsym.runtime.sweep import solve_points
     runs = [("local", 1), ("processes", 1), ("processes", 2), ("dask", 2)]
-    times, ref = {}, None
+    times, ref, identical = {}, None, True
     for sched, jobs in runs:
         t0 = time.perf_counter()
         roots, status, _ = solve_points(m.folder, P, k, scheduler=sched, jobs=jobs,
@@ -110,13 +110,14 @@ def bench_engines(m, P, k=K):
         times[(sched, jobs)] = time.perf_counter() - t0
         ref = roots if ref is None else ref
         same = np.array_equal(roots, ref) and set(status) == {"converged"}
+        identical &= same
         print(f"  engine {sched:>9} × {jobs}: {times[(sched, jobs)]:.2f} s "
               f"({times[(sched, jobs)] / len(P) * 1e6:.1f} µs/point, start-up included) "
               f"{'identical' if same else 'DIFFERENT'}")
     base = times[("local", 1)]
     print("  ratios vs local: " + ", ".join(f"{s} × {j}: {base / t:.2f}×" for (s, j), t in
                                             times.items()))
-    return all(True for _ in runs)
+    return identical
 
 
 def main(argv=None):
@@ -217,7 +218,7 @@ def main(argv=None):
           f"{t_v_full / t_k:.0f}× (goal ≥ 100×: {'met' if t_v_full / t_k >= 100 else 'NOT met'})")
     if args.engines:
         print("engines (solve_points, no mode shapes):")
-        bench_engines(m, P_all[: n * n // 4 * 4])
+        bad += not bench_engines(m, P_all)
         small = P_all[:: max(1, (n * n) // 400)]
         for PP in (small, P_all):
             t0 = time.perf_counter()
