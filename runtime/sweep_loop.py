@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConfigError
-from .sweep_tasks import CONVERGED, FAILED, FEWER
+from .sweep_tasks import _LOCK, CONVERGED, FAILED, FEWER
 
 _LOOPS = {}
 
@@ -41,6 +41,10 @@ class LoopTask:
     k: int
 
     def __call__(self, P):
+        with _LOCK:
+            return self._solve(P)
+
+    def _solve(self, P):
         from .control import closed_loop, design, flexible_damping, load_controller, make_plant
         model = _loop_model(self.folder, self.method, self.n)
         ctrl = load_controller(self.controller, {})

@@ -12,6 +12,7 @@ its mode shape is not finite).
 """
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +22,8 @@ STATUSES = (CONVERGED, FEWER, FAILED)
 SAMPLES = np.linspace(0.0, 1.0, 25)    # ξ at which every field's shape is sampled (for MAC)
 
 _MODELS = {}
+_LOCK = threading.Lock()     # one chunk at a time per process: a Dask worker with several
+                             # threads shares one model (run workers with --nthreads 1)
 
 
 def worker_model(config, assumptions=None):
@@ -66,6 +69,10 @@ class RootsTask:
     line: int = 0             # > 0: continuation along runs of ``line`` points (the chunk holds whole lines)
 
     def __call__(self, P) -> ChunkResult:
+        with _LOCK:
+            return self._solve(P)
+
+    def _solve(self, P) -> ChunkResult:
         model = worker_model(self.config, self.assumptions)
         P = np.asarray(P, float)
         n = self.k + self.extra
