@@ -125,6 +125,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="20×20 grid")
     ap.add_argument("--baseline-points", type=int, default=100)
     ap.add_argument("--no-generate", action="store_true", help="skip the codegen timing")
+    ap.add_argument("--repeat", type=int, default=3, help="best of N (cold and continued)")
     ap.add_argument("--engines", action="store_true",
                     help="also time local / processes / Dask LocalCluster")
     args = ap.parse_args(argv)
@@ -133,11 +134,21 @@ def main(argv=None):
 
     m = flexsym.load(CFG)
     grid_sweep(m, "R_a", va[:2], "R_b", vb[:2], dict(BASE, R_a=1.0, R_b=1.0), k=K)  # warm-up
-    t0 = time.perf_counter()
-    lam = grid_sweep(m, "R_a", va, "R_b", vb, dict(BASE, R_a=1.0, R_b=1.0), k=K)
-    t_c = time.perf_counter() - t0
+    grid_sweep(m, "R_a", va[:2], "R_b", vb[:3], dict(BASE, R_a=1.0, R_b=1.0), k=K,
+               continuation=True)                      # warm-up (builds the helper)
+    # cold and continued sweeps alternately, best of --repeat each (a shared machine's load
+    # changes within seconds; alternating keeps the ratio honest)
+    t_c = t_k = np.inf
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        lam = grid_sweep(m, "R_a", va, "R_b", vb, dict(BASE, R_a=1.0, R_b=1.0), k=K)
+        t_c = min(t_c, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        lam_k = grid_sweep(m, "R_a", va, "R_b", vb, dict(BASE, R_a=1.0, R_b=1.0), k=K,
+                           continuation=True)
+        t_k = min(t_k, time.perf_counter() - t0)
     print(f"grid {n}×{n} = {n * n} points, first {K} λ")
-    print(f"compiled (grid_sweep → eigenvalues_batch, C): {t_c:.3f} s "
+    print(f"compiled cold sweep (grid_sweep → eigenvalues_batch, C, best of {args.repeat}): {t_c:.3f} s "
           f"({t_c / (n * n) * 1e6:.1f} µs/point)")
     t0 = time.perf_counter()
     P_all = np.array([m.params(dict(BASE, R_a=float(a), R_b=float(b))) for a in va for b in vb])
@@ -146,20 +157,15 @@ def main(argv=None):
     lam_b = m.eigenvalues_batch(P_all, K).reshape(n, n, K)
     t_cb = time.perf_counter() - t0
     assert np.array_equal(lam_b, lam)
-    print(f"  of which: parameter vectors (Python m.params) ≈ {t_p:.3f} s, "
-          f"eigenvalues_batch (C) alone {t_cb:.3f} s ({t_cb / (n * n) * 1e6:.1f} µs/point)")
+    print(f"  eigenvalues_batch (C) alone {t_cb:.3f} s ({t_cb / (n * n) * 1e6:.1f} µs/point); "
+          f"a per-point m.params loop would add {t_p:.3f} s (grid_sweep builds the separable "
+          f"grid's vectors in O(n))")
 
     # continuation along the lines of R_b, certificate per point
-    grid_sweep(m, "R_a", va[:2], "R_b", vb[:3], dict(BASE, R_a=1.0, R_b=1.0), k=K,
-               continuation=True)                      # warm-up (builds the helper)
-    t0 = time.perf_counter()
-    lam_k = grid_sweep(m, "R_a", va, "R_b", vb, dict(BASE, R_a=1.0, R_b=1.0), k=K,
-                       continuation=True)
-    t_k = time.perf_counter() - t0
     from flexsym.runtime.continuation import continue_grid
     _, st = continue_grid(m, P_all, K, n)
     rel_k = float(np.max(np.abs(lam_k - lam) / lam))
-    print(f"continuation (grid_sweep continuation=True): {t_k:.3f} s "
+    print(f"continuation (grid_sweep continuation=True, best of {args.repeat}): {t_k:.3f} s "
           f"({t_k / (n * n) * 1e6:.1f} µs/point); {int(np.sum(st == 0))} points continued and "
           f"certified, {int(np.sum(st == 1))} by the cold walk; max relative difference to "
           f"the cold sweep {rel_k:.1e} {'(OK)' if rel_k <= 1e-12 else '(MISMATCH)'}")
