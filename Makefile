@@ -4,7 +4,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test test-slow generate check bench clean venv arm-toolchain mutate
+.PHONY: demo test test-slow generate check bench clean venv arm-toolchain mutate docs
 
 venv: $(STAMP)
 
@@ -33,6 +33,11 @@ arm-toolchain:
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow" -q -n 2 --dist loadfile
+
+# documentation site: build/docs/html (Sphinx -W; the tutorials run while it builds)
+docs: $(STAMP)
+	$(BIN)/pip install --quiet -e ".[docs]"
+	$(BIN)/flexsym docs --out build/docs
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow -q

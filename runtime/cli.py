@@ -7,7 +7,7 @@
     flexsym pzmap CONFIG [--output tip] [--input NAME] [-k K] [--zeta Z] [--out FILE.png] [--json]
     flexsym maneuver CONFIG NAME [--feedback INPUT --rate OUTPUT=K ...] [--design OUTPUT:ZETA:MODE]
     flexsym bode CONFIG [--output tip] [--wmin 1 --wmax 1e4] [--out FILE.png] [--json]
-    flexsym simulate CONFIG [--torque 1] [--tfinal 0.05] [--method M] [--modes N] [--json]
+    flexsym simulate CONFIG [--torque 1 | --input sine:0.5V@8.5Hz] [--tfinal 0.05] [--json]
     flexsym sweep CONFIG --vary NAME=A:B:N[:log] ... | --sample N --dist ...  (sweep_cli.py)
     flexsym report CONFIG [--out DIR]
 
@@ -23,7 +23,7 @@ import tempfile
 
 import numpy as np
 
-from . import options
+from . import cli_args, options
 from .cli_args import (_model, _one_line, _output, _overrides, _point,
                        _progress, _solve)
 from .errors import BuildError, ConfigError, SolverError
@@ -59,6 +59,7 @@ def _common(sp):
 
 def build_parser():
     parser = _Parser(prog="flexsym", description="flexible beams on moving rigid bodies")
+    parser.add_argument("--version", action="version", version=cli_args.version())
     sub = parser.add_subparsers(dest="verb", required=True, parser_class=_Parser)
     g = sub.add_parser("generate", help="regenerate generated/ (or --check for drift)")
     g.add_argument("configs", nargs="*")
@@ -88,13 +89,15 @@ def build_parser():
     b.add_argument("--points", type=int, default=400)
     b.add_argument("--zeta", type=float, default=0.0)
     b.add_argument("--out", default=None, help="PNG file")
-    s = sub.add_parser("simulate", help="step-torque response (cvodes)")
+    s = sub.add_parser("simulate", help="step-torque or waveform response (cvodes)")
     _common(s)
     s.add_argument("--torque", type=float, default=1.0)
     s.add_argument("--tfinal", type=float, default=0.05)
     s.add_argument("--points", type=int, default=201)
     s.add_argument("--zeta", type=float, default=0.0)
     s.add_argument("--out", default=None, help="PNG file")
+    from .cli_simulate import add_options
+    add_options(s)
     r = sub.add_parser("report", help="write the report folder (markdown + PNG)")
     r.add_argument("config")
     r.add_argument("--out", default=None)
@@ -110,7 +113,7 @@ def _extensions():
     """CLI verbs that live in their own modules (controllers: tune, export-c, ...)."""
     import importlib
     import importlib.util
-    names = ["control.cli", "cli_analysis", "sweep_cli"]
+    names = ["control.cli", "cli_analysis", "cli_rig", "cli_docs", "sweep_cli"]
     return [importlib.import_module(f"{__package__}.{n}") for n in names
             if importlib.util.find_spec(f"{__package__}.{n}") is not None]
 
@@ -139,9 +142,14 @@ def cmd_eig(args):
         if args.verify:
             print("root count verified against FEM" if result["verified"] else "ROOT COUNT MISMATCH")
         print(f"{model.name} ({args.method}{'' if args.method == 'exact' else ', n = %d' % model.n})")
-        print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
-        for i, (l, w) in enumerate(zip(lam, omega), 1):
-            print(f"{i:>4} {l:>14.8f} {w:>16.6f} {w / 2 / np.pi:>14.6f}")
+        if model.is_dimensionless(args.set_name):   # ω in units of the set's time scale
+            print(f"{'mode':>4} {'lambda':>14} {'omega [1/time]':>16}   (dimensionless set)")
+            for i, (l, w) in enumerate(zip(lam, omega), 1):
+                print(f"{i:>4} {l:>14.8f} {w:>16.6f}")
+        else:
+            print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
+            for i, (l, w) in enumerate(zip(lam, omega), 1):
+                print(f"{i:>4} {l:>14.8f} {w:>16.6f} {w / 2 / np.pi:>14.6f}")
     return 0 if result.get("verified", True) else 1
 
 
@@ -199,35 +207,8 @@ def cmd_bode(args):
 
 
 def cmd_simulate(args):
-    out = prepare_out_file(args.out) if args.out else None
-    if args.method == "exact":
-        args.method = "system_modes"
-    model, values, p = _model(args)
-    t = np.linspace(0.0, args.tfinal, args.points)
-    u = np.zeros(len(model.inputs))
-    u[model.input_index(args.input)] = args.torque
-    _, y, _ = _solve("simulation (cvodes)", values, model.simulate, lambda _t: u, t, p,
-                     zeta=args.zeta)
-    if not np.all(np.isfinite(y)):
-        raise SolverError(f"simulation (cvodes) gave non-finite outputs at {_point(values)}")
-    if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(len(model.outputs), 1, sharex=True, figsize=(7, 5))
-        for ax, name, col in zip(axes, model.outputs, y.T):
-            ax.plot(t, col)
-            ax.set_ylabel(name)
-            ax.grid(alpha=0.3)
-        axes[-1].set_xlabel("t [s]")
-        save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
-    if args.json:
-        print(json.dumps({"t": t.tolist(), **{n: y[:, i].tolist()
-                                              for i, n in enumerate(model.outputs)}}))
-    elif not args.out:
-        print(f"{'t':>10} " + " ".join(f"{n:>14}" for n in model.outputs))
-        for i in range(0, len(t), max(1, len(t) // 20)):
-            print(f"{t[i]:>10.5f} " + " ".join(f"{v:>14.6e}" for v in y[i]))
+    from .cli_simulate import cmd_simulate as simulate
+    return simulate(args)
 
 
 def cmd_generate(args):

@@ -49,16 +49,18 @@ def run(model, params, maneuver, controller="pma_velocity", zeta=0.0, after=30.0
         progress=None) -> ManeuverRun:
     """Fly ``maneuver`` with the loop open and closed (``controller``: a rate regulator)."""
     from . import control as C
+    from .control.simulation import excitation
+    from .control.tuning import Slew
     from .maneuver import profile
     ctrl = C.load_controller(controller)
     if not ctrl.regulator:
         raise ConfigError(f"--controller {ctrl.name}: a maneuver is flown against a regulator "
                           f"(kind rate), not a {ctrl.kind} loop")
-    P = C.make_plant(model, params, zeta=zeta, actuator=ctrl.input, regulator=True)
+    P = C.make_plant(model, params, zeta=zeta, input=ctrl.input, regulator=True)
     d = C.design(ctrl, P)
     _u, t_end = profile(model, maneuver)
-    ref = C.tuning.Slew(0.0, t_end, t_end + after, "maneuver", maneuver)
-    ex = C.simulation.excitation(P, ref, ctrl.sample_time)
+    ref = Slew(0.0, t_end, t_end + after, "maneuver", maneuver)
+    ex = excitation(P, ref, ctrl.sample_time)
     real = d.realize()
     passive = d.realize({k: 0.0 for k in d.gain_names})
     if progress:

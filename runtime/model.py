@@ -75,7 +75,9 @@ class Model:
         self._parameters = Parameters(
             self.meta, self.function("groups_to_physical") if has_groups else None,
             self.function("physical_to_groups") if has_groups else None)
-        self.outputs = [o["name"] for o in self.meta["outputs"]]
+        self.mechanical_outputs = [o["name"] for o in self.meta["outputs"]]
+        self.mechanical_inputs = [i["name"] for i in self.meta["inputs"]]
+        self.outputs = [o["name"] for o in self.meta["outputs"] if not o.get("internal")]
 
     def sibling(self, method, n=None, backend=None) -> "Model":
         """The same generated configuration by another method."""
@@ -94,11 +96,24 @@ class Model:
 
     @property
     def inputs(self) -> list:
-        """Input names, in the order of the columns of B."""
-        return [i["name"] for i in self.meta["inputs"]]
+        """Input names, in the order of the columns of B (internal channels of motors and
+        friction excluded: those are closed inside the model)."""
+        return [i["name"] for i in self.meta["inputs"] if not i.get("internal")]
+
+    def _input_entry(self, name):
+        return next(i for i in self.meta["inputs"] if i["name"] == self.inputs[
+            self.input_index(name)])
 
     def input_kind(self, name: str) -> str:
-        return self.meta["inputs"][self.input_index(name)]["kind"]
+        return self._input_entry(name)["kind"]
+
+    def input_unit(self, name: str, set_name=None) -> str:
+        return self.unit_of(self._input_entry(name)["unit"], set_name)
+
+    @property
+    def electrical_states(self) -> list:
+        """Names of the first-order states (armature currents), after (q, q̇) in the state."""
+        return list((self.meta.get("electromechanical") or {}).get("states", []))
 
     def output_kind(self, name: str) -> str:
         """``hub_angle``, ``tip_position``, ``rotor_angle``, ``stroke``, ... of an output."""
@@ -129,6 +144,11 @@ class Model:
     def parameter_units(self, set_name=None) -> dict:
         """{parameter: unit string} of a set (empty strings for dimensionless sets)."""
         return self._parameters.units(set_name)
+
+    def is_dimensionless(self, set_name=None) -> bool:
+        """Whether a set is given in dimensionless groups (then ω is in units of its time
+        scale, not rad/s)."""
+        return self._parameters.is_dimensionless(set_name)
 
     def resolve_parameters(self, set_name=None, overrides=None) -> dict:
         """Validated parameter values {name: value} of a set with overrides (strings/numbers)."""
@@ -339,12 +359,17 @@ class Model:
         return response.frequency_response(self, np.asarray(omega, float), output,
                                            self.params(params), zeta, self.input_index(input))
 
-    def simulate(self, u, t, params=None, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12):
+    def simulate(self, u, t, params=None, zeta=0.0, x0=None, rtol=1e-10, atol=1e-12,
+                 saturate=True, friction_eps=simulation.FRICTION_EPS, nonlinear=True):
         """Outputs at times t for inputs u (callable of t, or samples on t held over each
-        interval; one column per input), by CasADi's cvodes. Returns (t, y[len(t), n_out], x)."""
+        interval; one column per input), by CasADi's cvodes. Returns (t, y[len(t), n_out], x).
+
+        Inputs with a limit (amplifier range) are clipped when ``saturate``; Coulomb friction,
+        where the configuration has it, is regularised with ``friction_eps`` [rad/s]
+        (``nonlinear=False``: the linear model, friction omitted)."""
         check_simulation(u, t, zeta)
         return simulation.simulate(self, u, np.asarray(t, float), self.params(params), zeta,
-                                   x0, rtol, atol)
+                                   x0, rtol, atol, saturate, friction_eps, nonlinear)
 
 
 def flexible_eigenvalues(K, M):

@@ -27,6 +27,11 @@ DAMPING_TARGET_DECAY = 0.03      # 1/s: what ζ = 0.05 on the 0.7 rad/s suspensi
 
 
 class Context(BaseContext):
+    PREAMBLE = ("Source: seed 002, active vibration control of a flexible satellite by a "
+                "proof-mass actuator. Symbols: θ the hub (satellite) angle [rad], the maneuver "
+                "θ̈(t) [rad/s²]; w(x, t) the beam deflection in the hub frame [m], w(L) the "
+                "paper's y(L); v the proof-mass stroke [m]; u the PMA motor force [N]; M the tip "
+                "mass, μ = M/ρAL; λ the wavenumber, ω = λ² √(EI/ρAL⁴) [rad/s]; ζ damping ratios.")
     def __init__(self, config_name, out_dir, progress):
         super().__init__(config_name, out_dir, progress)
         self.p = self.exact.params()
@@ -135,7 +140,7 @@ def section_gains(c: Context):
     rows = []
     for n in GAIN_TABLE_MODES:
         m = c.model("system_modes", n)
-        P = C.make_plant(m, zeta=ZETA, actuator=ctrl.input, regulator=True)
+        P = C.make_plant(m, zeta=ZETA, input=ctrl.input, regulator=True)
         d = C.design(ctrl, P)
         formula = dict(d.gains)
         z1, _zmin, _chk = _achieved(P, d.realize())
