@@ -182,6 +182,10 @@ class Configuration:
         for comp in self.active_components:
             ctype = COMPONENT_TYPES[comp.type]
             for role in ctype.parameter_roles(self.assumptions, comp.options):
+                if role not in comp.params:
+                    raise ConfigError(f"component {comp.name}: its assumptions need the "
+                                      f"parameter role {role!r} ([components.{comp.name}] "
+                                      f"{role} = \"<parameter name>\")")
                 names.append(comp.params[role])
         return names
 
@@ -431,10 +435,13 @@ def _parse_components(table_all):
                 raise ConfigError(f"component {cname}: missing connection {conn!r}")
             options[conn] = check_identifier(table[conn], f"{cname}.{conn}")
         params = {}
-        for role in ctype.parameter_roles({}, options):
+        required = ctype.parameter_roles({}, options)
+        for role in ctype.roles:   # roles only some assumptions use (Omega, ...) are optional
             spec = ctype.roles[role]
             if role not in table:
-                raise ConfigError(f"component {cname}: missing parameter role {role!r}")
+                if role in required:
+                    raise ConfigError(f"component {cname}: missing parameter role {role!r}")
+                continue
             pname = check_identifier(table[role], f"parameter of {cname}.{role}")
             if pname in specs and specs[pname] != spec:
                 raise ConfigError(f"parameter {pname!r} used for two different kinds")

@@ -312,3 +312,18 @@ def _lambda_degree(expr) -> int:
     reps = {f: sp.Dummy() for f in expr.atoms(sp.sin, sp.cos, sp.exp)}
     poly = expr.xreplace(reps)
     return int(sp.Poly(poly, lam).degree())
+
+
+def separable(eom: EquationsOfMotion) -> str | None:
+    """None when every field equation has constant coefficients (the exact solution applies),
+    else the reason it does not: a coefficient of the field or one of its x-derivatives that
+    varies along x — the centrifugal axial force N(x) in EI w'''' − (N w')' + ρA ẅ = 0."""
+    for name, feq in eom.field_equations.items():
+        fld = eom.system.field_named(name)
+        jet = {d: sp.Dummy() for d in sp.sympify(feq).atoms(sp.Derivative) if d.expr == fld.func}
+        expr = sp.expand(feq.xreplace(jet).xreplace({fld.func: (f0 := sp.Dummy())}))
+        for d in list(jet.values()) + [f0]:
+            if expr.coeff(d).has(x):
+                return (f"the field equation of {name} has a coefficient varying along x (the "
+                        "centrifugal axial force N(x)): no separable solution")
+    return None

@@ -17,7 +17,7 @@ from .components import build_system
 from .config import Configuration
 from .discretize import (assumed_modes, assumed_modes_apply, fem_layout, finite_elements, h,
                          point_model, x_e)
-from .exact import derive_exact, lam, rigid_values, xi
+from .exact import _reference_frequency, derive_exact, lam, rigid_values, separable, xi
 from .metadata import metadata
 from .variational import hamilton
 
@@ -81,16 +81,25 @@ def _derive(cfg: Configuration) -> Derivation:
         "(2T, 2V Hessians), G (δW = u·G δp), C (y = C p).", [P],
         [("M", points.mass), ("K", points.stiffness), ("G", points.inputs),
          ("C", points.outputs)])]
-    methods = {}
+    methods, unavailable = {}, {}
     eom = ex = am = None
     n_am = int(cfg.method_option("assumed_modes", "max_modes", 12))
     if system.fields:
         eom = hamilton(system)
-        ex = derive_exact(eom)
-        ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
-        functions += _exact_functions(system, ex, ex_c, P)
-        methods["exact"] = {"n": 0}
-        methods["system_modes"] = {"n": int(cfg.method_option("system_modes", "modes", 4))}
+        why_not = separable(eom)
+        if why_not is None:
+            ex = derive_exact(eom)
+            ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
+            functions += _exact_functions(system, ex, ex_c, P)
+            methods["exact"] = {"n": 0}
+            methods["system_modes"] = {"n": int(cfg.method_option("system_modes", "modes", 4))}
+        else:
+            unavailable.update(exact=why_not, system_modes=why_not)
+            lam_c = sp.Symbol("λc")
+            omega2 = -_reference_frequency(eom)[1].subs(lam, lam_c)
+            functions.append(FunctionSpec("frequency", "ω²(λ) from the reference field equation.",
+                                          [("lam", [lam_c]), P],
+                                          [("omega2", sp.Matrix([omega2]))]))
         for fname, (Me, Ke) in finite_elements(system).items():
             functions.append(FunctionSpec(
                 f"fem_{fname}", f"Element of field {fname} on [x_e, x_e + h]: Me, Ke on "
@@ -115,9 +124,9 @@ def _derive(cfg: Configuration) -> Derivation:
     layout["prescribed"] = [{"coordinate": system.coords.index(q),
                              "input": list(system.inputs).index(name)}
                             for q, name in system.prescribed.items()]
-    meta = metadata(cfg, system, names, ex, methods, layout,
-                    unavailable={"assumed_modes": assumed_modes_apply(system)} if am is None
-                    else {})
+    if am is None:
+        unavailable["assumed_modes"] = assumed_modes_apply(system)
+    meta = metadata(cfg, system, names, ex, methods, layout, unavailable=unavailable)
     return Derivation(cfg, names, psyms, system, eom, ex, am, points, functions, meta)
 
 

@@ -17,16 +17,19 @@ from ..runtime.errors import ConfigError
 SYSTEMS = {
     "SI": {"length": "m", "modulus": "Pa", "density": "kg/m^3", "inertia": "kg*m^2",
            "mass": "kg", "area": "m^2", "second moment": "m^4", "stiffness": "N*m/rad",
-           "translational stiffness": "N/m", "dimensionless": ""},
+           "translational stiffness": "N/m", "angular velocity": "rad/s", "force": "N",
+           "dimensionless": ""},
     "US": {"length": "in", "modulus": "lbf/in^2", "density": "lbf*s^2/in^4",
            "inertia": "lbf*in*s^2", "mass": "lbf*s^2/in", "area": "in^2",
            "second moment": "in^4", "stiffness": "lbf*in/rad",
-           "translational stiffness": "lbf/in", "dimensionless": ""},
+           "translational stiffness": "lbf/in", "angular velocity": "rad/s", "force": "lbf",
+           "dimensionless": ""},
 }
 SYSTEM_NAMES = {"SI": "SI (m, kg, s)", "US": "US customary (in, lbf, s)"}
 CANONICAL_PATTERN = r"[A-Za-z0-9*/^]{0,32}"
 # What may be handed to pint at all: unit names, numbers, operators, parentheses, spaces.
 _INPUT_PATTERN = r"[A-Za-z0-9_*/^(). \-]{1,64}"
+ANY_SYSTEM = "any"    # a unit every system shares (rad/s)
 _DIMENSIONLESS = {"", "1", "dimensionless", "-"}
 
 
@@ -68,6 +71,8 @@ def classify(name: str, unit, kind: str) -> tuple[str | None, str]:
         return None, ""
     if text == "":
         return None, ""
+    if len({table[kind] for table in SYSTEMS.values()}) == 1 and text == SYSTEMS["SI"][kind]:
+        return ANY_SYSTEM, text       # rad/s: the same in every system
     for system, table in SYSTEMS.items():   # our own spellings (checked with pint in tests)
         if text == table[kind]:
             return system, text
@@ -82,7 +87,8 @@ def classify(name: str, unit, kind: str) -> tuple[str | None, str]:
                           f"(expected e.g. {SYSTEMS['SI'][kind]} or {SYSTEMS['US'][kind]})")
     for system, table in SYSTEMS.items():
         if abs(_factor(text, table[kind]) - 1.0) < 1e-9:
-            return system, table[kind]
+            shared = len({tb[kind] for tb in SYSTEMS.values()}) == 1
+            return (ANY_SYSTEM if shared else system), table[kind]
     raise ConfigError(f"parameter {name}: unit {text!r} is not coherent with SI (m, kg, s) or "
                       f"US customary (in, lbf, s); give it in {SYSTEMS['SI'][kind]} or "
                       f"{SYSTEMS['US'][kind]}")
@@ -98,7 +104,7 @@ def canonical_units(set_name: str, entries: dict, kinds: dict) -> dict[str, str]
         if not re.fullmatch(CANONICAL_PATTERN, canonical):   # cannot happen: SYSTEMS is ours
             raise ConfigError(f"parameter {name}: internal unit {canonical!r} not canonical")
         out[name] = canonical
-        if kinds[name] != "dimensionless":
+        if kinds[name] != "dimensionless" and system != ANY_SYSTEM:
             systems[name] = system
     used = {s for s in systems.values() if s is not None}
     if len(used) > 1:

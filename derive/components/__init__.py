@@ -38,7 +38,9 @@ def build_system(config) -> System:
         sym = {}
         for role in ctype.parameter_roles(config.assumptions, comp.options):
             name = comp.params[role]
-            s = system.symbols.get(name) or sp.Symbol(name, positive=True)
+            signed = ctype.roles[role].constraint == "real"    # e.g. an axial end load
+            s = system.symbols.get(name) or (sp.Symbol(name, real=True) if signed
+                                              else sp.Symbol(name, positive=True))
             sym[role] = s
             system.symbols[name] = s
         ctype.contribute(system, sym, config.assumptions, comp)

@@ -1,6 +1,8 @@
-"""Uniform Euler–Bernoulli beam clamped to the rim of a rotating hub (seeds 000, 001)."""
+"""Uniform Euler–Bernoulli beam clamped to the rim of a rotating hub (seeds 000, 001), with
+the second-order (axial-force) effects of :mod:`derive.axial` as assumptions."""
 import sympy as sp
 
+from ..axial import axial_force, geometric_stiffness, rotating_kinetic
 from .base import Component, Field, Input, Output, ParameterSpec, t, x
 
 
@@ -18,7 +20,19 @@ class EulerBernoulliBeam(Component):
         T = ½ ∫₀ᴸ ρA ẏ² dx,   V = ½ ∫₀ᴸ EI w''² dx,   w(0) = w'(0) = 0 (clamped).
 
     ``rigid_beam``: w ≡ 0, the beam adds ½ ∫ρA((R + x)θ̇)² dx to the hub (seed 001 eq. 14);
-    ``lumped_beam``: replaced by its rigid-link components (Sheth & Craig's lumped model)."""
+    ``lumped_beam``: replaced by its rigid-link components (Sheth & Craig's lumped model).
+
+    Second-order theory (:mod:`derive.axial`), any combination:
+
+    - ``centrifugal_stiffening``: the hub turns steadily at Ω (parameter role ``rate``) and θ
+      is the small motion about that rotation; T is the second-order kinetic energy in the
+      rotating frame, so V gains ½ ∫ N(x) w'² dx with N(x) = ρAΩ² ∫ₓᴸ (R + s) ds (+ the tip
+      body's M Ω² (R + L)) and, bending in the plane of rotation, −½ ∫ ρAΩ² w² dx:
+      EI w'''' − (N w')' − ρAΩ² w + ρA ÿ = 0 (in-plane; flapwise without −ρAΩ² w);
+    - ``flapwise``: the beam bends out of the plane of rotation: y = w (the hub angle does not
+      move it), T = ½ ∫ ρA (ẇ² + (R + x)² θ̇²) dx;
+    - ``end_load``: a dead axial force N at the tip (role ``end_load``, compression positive):
+      V gains −½ ∫ N w'² dx, EI w'''' + N w'' + ρA ẅ = 0, EI w'''(L) = −N w'(L)."""
     type_name = "euler_bernoulli_beam"
     stage = 20
     roles = {"modulus": ParameterSpec("modulus", doc="Young's modulus E"),
@@ -26,12 +40,22 @@ class EulerBernoulliBeam(Component):
              "diameter": ParameterSpec("length", doc="round section diameter d"),
              "area": ParameterSpec("area", doc="section area A (general section)"),
              "second_moment": ParameterSpec("second moment", doc="area moment I (general)"),
-             "length": ParameterSpec("length", doc="beam length L")}
+             "length": ParameterSpec("length", doc="beam length L"),
+             "rate": ParameterSpec("angular velocity", "nonnegative",
+                                   doc="steady hub rate Ω (centrifugal stiffening)"),
+             "end_load": ParameterSpec("force", "real",
+                                       doc="axial tip force N, compression positive")}
     options = {"section": ("round", ("round", "general"))}
     assumptions = {
         "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
         "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs "
-                               "(the rigid_link components; Sheth & Craig's lumped model)")}
+                               "(the rigid_link components; Sheth & Craig's lumped model)"),
+        "centrifugal_stiffening": (False, "the hub turns steadily at the rate Omega: the "
+                                          "centrifugal axial force stiffens the beam (and, in "
+                                          "the plane of rotation, softens it by rho*A*Omega^2)"),
+        "flapwise": (False, "the beam bends out of the plane of rotation (flapwise) instead "
+                            "of in it"),
+        "end_load": (False, "a dead axial force N at the tip (compression positive)")}
     offers = {"position": "y(a, t) at x = a (an output with at = a/L)",
               "deflection": "w(a, t) at x = a (an output with at = a/L)",
               "tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
@@ -44,8 +68,13 @@ class EulerBernoulliBeam(Component):
         if assumptions.get("lumped_beam"):
             return []                     # replaced by its rigid_link components
         if options.get("section", "round") == "round":
-            return ["modulus", "density", "diameter", "length"]
-        return ["modulus", "density", "area", "second_moment", "length"]
+            roles = ["modulus", "density", "diameter", "length"]
+        else:
+            roles = ["modulus", "density", "area", "second_moment", "length"]
+        if assumptions.get("rigid_beam"):
+            return roles
+        return (roles + ["rate"] * bool(assumptions.get("centrifugal_stiffening"))
+                + ["end_load"] * bool(assumptions.get("end_load")))
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
@@ -67,11 +96,22 @@ class EulerBernoulliBeam(Component):
                                        "tip_velocity": (offset + L) * sp.diff(theta, t)}
             return
         w = sp.Function("w", real=True)(x, t)
-        beam = Field("w", w, L, 4, decl.name, clamped_root=True, frame=(theta, offset))
-        beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
+        flapwise = bool(assumptions.get("flapwise"))
+        beam = Field("w", w, L, 4, decl.name, clamped_root=True,
+                     frame=None if flapwise else (theta, offset))
         beam.density_V = EI * sp.diff(w, x, 2) ** 2 / 2
+        spin = sym["rate"] if assumptions.get("centrifugal_stiffening") else None
+        if spin is None and not flapwise:
+            beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
+        else:
+            T2, V_dyn, load = rotating_kinetic(rhoA, offset + x, w, theta, spin or 0, flapwise)
+            beam.density_T = T2
+            beam.density_V += V_dyn + geometric_stiffness(axial_force(load, 0, L), w)
+        if assumptions.get("end_load"):
+            beam.density_V += geometric_stiffness(-sym["end_load"], w)
         system.fields.append(beam)
-        system.ports[decl.name] = {"field": beam}
+        system.ports[decl.name] = {"field": beam, "spin": spin, "flapwise": flapwise,
+                                   "hub": (theta, offset)}
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
@@ -86,9 +126,8 @@ class EulerBernoulliBeam(Component):
         if port is None:
             raise ValueError(f"{decl.name}: no tip to read")
         if "field" in port:
-            beam = port["field"]
-            theta, offset = beam.frame
-            return Output(kind, (offset + beam.length) * theta + beam.at("tip"), "length")
+            beam = port["field"]      # flapwise: y = w (the frame does not move it)
+            return Output(kind, beam.frame_displacement(beam.length) + beam.at("tip"), "length")
         return Output(kind, port["tip"], "length")
 
     @classmethod
@@ -102,9 +141,8 @@ class EulerBernoulliBeam(Component):
         if kind == "deflection":
             return Output(kind, w, "length")
         if kind == "position":
-            theta, offset = beam.frame
-            return Output(kind, (offset + sp.Rational(str(fraction)) * beam.length) * theta + w,
-                          "length")
+            at = sp.Rational(str(fraction)) * beam.length
+            return Output(kind, beam.frame_displacement(at) + w, "length")
         raise ValueError(f"{decl.name}: at an interior point the beam offers position or "
                          f"deflection, not {kind!r}")
 
@@ -116,5 +154,7 @@ class EulerBernoulliBeam(Component):
         if "field" not in port:
             raise ValueError(f"{decl.name}: a tip force needs the flexible beam")
         beam = port["field"]
+        if beam.frame is None:    # flapwise: a force normal to the plane of rotation
+            return Input(kind, symbol, {beam.at("tip"): 1}, "force")
         theta, offset = beam.frame
         return Input(kind, symbol, {theta: offset + beam.length, beam.at("tip"): 1}, "force")

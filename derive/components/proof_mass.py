@@ -32,6 +32,9 @@ class ProofMass(Component):
         if "field" not in port:
             raise ValueError(f"{decl.name}: the proof mass needs a flexible beam to sit on")
         beam = port["field"]
+        if port.get("spin") is not None or port.get("flapwise"):
+            raise ValueError(f"{decl.name}: a proof-mass actuator on a rotating (stiffened) or "
+                             "flapwise beam is not modelled")
         v = rotation(f"v_{decl.name}")
         system.add_coordinate(v, decl.name, rigid=0)
         # x-jet of the beam: the variational engine evaluates point terms at the tip

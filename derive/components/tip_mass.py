@@ -1,12 +1,20 @@
 """A rigid body at the beam tip: payload or tip mass (seed 000 App. E, seed 001)."""
 import sympy as sp
 
+from ..axial import geometric_stiffness, rotating_kinetic
 from .base import Component, ParameterSpec, t, x
 
 
 class TipMass(Component):
     """T = ½ M ẏ(L)² + ½ J_t (θ̇ + ẇ'(L))², attached to the tip of the beam (or, for a rigid
-    or lumped arm, to its end)."""
+    or lumped arm, to its end).
+
+    On a beam under ``centrifugal_stiffening`` (or bending ``flapwise``) the mass term is the
+    second-order kinetic energy in the rotating frame (:func:`derive.axial.rotating_kinetic`):
+    in-plane it softens the tip by −½ M Ω² w(L)², and its centrifugal force M Ω² (R + L) is an
+    axial tip load on the beam, ½ M Ω² (R + L) ∫ w'² dx. Flapwise the body turns about the
+    hub axis with θ̇ and about its own axis with ẇ'(L): ½ J_t (θ̇² + ẇ'(L)²) (a symmetric body:
+    no centrifugal moment)."""
     type_name = "tip_mass"
     stage = 60
     roles = {"mass": ParameterSpec("mass", "nonnegative", doc="tip mass M_tip"),
@@ -20,7 +28,11 @@ class TipMass(Component):
         M, J = sym["mass"], sym["rotary_inertia"]
         beams = [p for p in system.ports.values() if "field" in p and p["field"].order == 4]
         if beams:
-            beam = beams[0]["field"]
+            port = beams[0]
+            beam = port["field"]
+            if port.get("spin") is not None or port.get("flapwise"):
+                cls._on_rotating_beam(beam, port, M, J)
+                return
             omega_tip = sp.diff(beam.frame[0], t) + sp.diff(beam.func, x, t)
             # x-jet of w: the variational engine evaluates point terms at the beam tip
             beam.point_T["tip"] += M * beam.absolute_velocity() ** 2 / 2 + J * omega_tip ** 2 / 2
@@ -31,3 +43,17 @@ class TipMass(Component):
         end = ends[-1]
         system.discrete_T += (M * end["tip_velocity"] ** 2 / 2
                               + J * sp.diff(end["tip_angle"], t) ** 2 / 2)
+
+    @classmethod
+    def _on_rotating_beam(cls, beam, port, M, J):
+        theta, offset = port["hub"]
+        T2, V_dyn, load = rotating_kinetic(M, offset + x, beam.func, theta, port["spin"] or 0,
+                                           port["flapwise"])
+        slope_rate = sp.diff(beam.func, x, t)
+        if port["flapwise"]:
+            T2 += J * (sp.diff(theta, t) ** 2 + slope_rate ** 2) / 2
+        else:
+            T2 += J * (sp.diff(theta, t) + slope_rate) ** 2 / 2
+        beam.point_T["tip"] += T2
+        beam.point_V["tip"] += V_dyn
+        beam.density_V += geometric_stiffness(load.subs(x, beam.length), beam.func)
