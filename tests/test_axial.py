@@ -1,0 +1,163 @@
+"""Second-order beam theory (issue 10): centrifugal stiffening, flapwise bending, end load.
+
+The oracle (tests/axial_oracle.py) shoots on the ODE with scipy — no SymPy, no Ritz basis —
+and is itself checked against the published rotating-cantilever table (Wright et al. 1982,
+Yoo & Shin 1998; BRIEF § E)."""
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import flexsym
+from flexsym.derive.components import build_system, t, x
+from flexsym.derive.config import load_config
+from flexsym.derive.discretize import finite_elements, h, point_model, x_e
+from flexsym.derive.variational import hamilton
+
+sys.path.insert(0, str(Path(__file__).parent))
+from axial_oracle import frequencies, root_near  # noqa: E402
+
+FLEXSYM = str(Path(sys.executable).parent / "flexsym")
+
+# ω̄₁ = ω₁√(ρAL⁴/EI) of the flapwise rotating cantilever at δ = 0 (published, 4–5 digits)
+PUBLISHED_FLAPWISE = {1: 3.6816, 2: 4.1373, 3: 4.7973, 5: 6.4495, 10: 11.2023}
+PUBLISHED_GAMMA_12 = (13.1702, 37.6031, 79.6145)
+
+
+def scale(model, p):
+    """√(EI/ρAL⁴) of the spinup_beam parameter vector (general section)."""
+    P = dict(zip(model.parameter_names, p))
+    return np.sqrt(P["E"] * P["I"] / (P["rho"] * P["A"] * P["L"] ** 4))
+
+
+def dimensionless(model, k, gamma, delta):
+    p = model.params()
+    s = scale(model, p)
+    L = dict(zip(model.parameter_names, p))["L"]
+    return model.natural_frequencies(k, {"Omega": gamma * s, "R": delta * L}) / s
+
+
+def test_oracle_reproduces_published_rotating_cantilever():
+    """The oracle's roots next to the printed values are those values (the first root: the
+    grid search from 0 finds no lower one)."""
+    for gamma, value in PUBLISHED_FLAPWISE.items():
+        assert root_near(value, rel=0.01, gamma=gamma) == pytest.approx(value, abs=1.5e-4)
+    for value in PUBLISHED_GAMMA_12:
+        assert root_near(value, rel=0.01, gamma=12.0) == pytest.approx(value, abs=1.5e-4)
+    assert frequencies(1, gamma=12.0)[0] == pytest.approx(PUBLISHED_GAMMA_12[0], abs=1.5e-4)
+
+
+def field_equation(flapwise):
+    cfg = load_config("spinup_beam", {"flapwise": flapwise})
+    system = build_system(cfg)
+    return system, hamilton(system).field_equations["w"]
+
+
+@pytest.mark.parametrize("flapwise", [False, True])
+def test_centrifugal_field_equation_is_derived(flapwise):
+    """EI w'''' − (N w')' − s ρAΩ² w + ρA(ẅ + s(R + x)θ̈) = 0 with N = ρAΩ²∫ₓᴸ(R + ξ)dξ;
+    the softening s = 1 only in the plane of rotation, and flapwise the hub does not drive w."""
+    system, eq = field_equation(flapwise)
+    S = system.symbols
+    rhoA, EI, Om, R, L = S["rho"] * S["A"], S["E"] * S["I"], S["Omega"], S["R"], S["L"]
+    w = sp.Function("w", real=True)(x, t)
+    theta = sp.Function("theta", real=True)(t)
+    N = rhoA * Om ** 2 * ((R + L) ** 2 - (R + x) ** 2) / 2
+    s = 0 if flapwise else 1
+    expected = -(EI * sp.diff(w, x, 4) - sp.diff(N * sp.diff(w, x), x) - s * rhoA * Om ** 2 * w
+                 + rhoA * (sp.diff(w, t, 2) + s * (R + x) * sp.diff(theta, t, 2)))
+    assert sp.expand(eq - expected) == 0
+
+
+@pytest.fixture(scope="module")
+def inplane():
+    return {"fem": flexsym.load("spinup_beam", "fem", 60),
+            "am": flexsym.load("spinup_beam", "assumed_modes", 12)}
+
+
+@pytest.mark.parametrize("gamma,delta", [(1.0, 0.0), (5.0, 0.5), (12.0, 1.0)])
+def test_rotating_cantilever_in_plane_against_oracle(inplane, gamma, delta):
+    """In-plane (chordwise) frequencies of the rotating clamped beam: FEM (60 Hermite
+    elements) to 1e-6 and 12 cantilever assumed modes to 2e-4 of the shooting solution; and
+    the in-plane/flapwise relation ω_in² = ω_flap² − Ω² (the softening is the whole difference)."""
+    fem = dimensionless(inplane["fem"], 3, gamma, delta)
+    am = dimensionless(inplane["am"], 3, gamma, delta)
+    ref = np.array([root_near(f, gamma=gamma, delta=delta, inplane=True) for f in fem])
+    assert np.max(np.abs(fem / ref - 1)) < 1e-6
+    assert np.max(np.abs(am / ref - 1)) < 2e-4
+    flap = root_near(np.sqrt(fem[0] ** 2 + gamma ** 2), gamma=gamma, delta=delta)
+    assert flap ** 2 - gamma ** 2 == pytest.approx(fem[0] ** 2, rel=1e-6)
+
+
+def test_stiffening_raises_frequencies_monotonically(inplane):
+    lam = [dimensionless(inplane["fem"], 2, g, 0.0)[1] for g in (0.0, 4.0, 8.0)]
+    assert lam[0] < lam[1] < lam[2]
+
+
+def test_zero_rate_equals_unstiffened_model():
+    """At Ω = 0 the stiffened energies are today's: FEM element and point matrices agree to
+    1e-12 at the appendix_a set (free hub, in-plane)."""
+    vals = {"R": 5.625, "J": 0.416, "E": 3.0e7, "rho": 0.000725, "d": 0.25, "L": 36.0,
+            "Omega": 0.0}
+    out = []
+    for stiff in (False, True):
+        system = build_system(load_config("hub_beam", {"centrifugal_stiffening": stiff}))
+        Me, Ke = finite_elements(system)["w"]
+        pm = point_model(system)
+        reps = {system.symbols[n]: v for n, v in vals.items() if n in system.symbols}
+        reps.update({x_e: 12.0, h: 6.0})
+        out.append([np.array(sp.N(A.xreplace(reps)), dtype=float)
+                    for A in (Me, Ke, pm.mass, pm.stiffness)])
+    for a, b in zip(*out):
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+
+
+def test_exact_method_is_declared_unavailable():
+    model = flexsym.load("spinup_beam", "fem", 6)
+    assert "exact" not in model.meta["methods"]
+    assert "varying along x" in model.meta["unavailable"]["exact"]
+    run = subprocess.run([FLEXSYM, "eig", "spinup_beam", "--method", "exact", "-k", "3"],
+                         capture_output=True, text=True)
+    assert run.returncode == 2
+    assert len(run.stderr.strip().splitlines()) == 1 and "does not apply" in run.stderr
+
+
+def test_rate_parameter_only_with_stiffening():
+    model = flexsym.load("hub_beam", "assumed_modes", 4)
+    assert "Omega" not in model.parameter_names
+    with pytest.raises(Exception):
+        model.params({"Omega": 1.0})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method,n,tol", [("fem", 60, 1e-6), ("assumed_modes", 12, 2e-4)])
+def test_flapwise_against_published_and_oracle(method, n, tol):
+    model = flexsym.load("spinup_beam", method, n, assumptions={"flapwise": True})
+    for gamma, value in PUBLISHED_FLAPWISE.items():
+        got = dimensionless(model, 1, gamma, 0.0)[0]
+        assert got == pytest.approx(value, abs=2e-4)
+        assert got == pytest.approx(root_near(got, gamma=gamma), rel=tol)
+    got = dimensionless(model, 3, 12.0, 1.0)
+    ref = [root_near(g, gamma=12.0, delta=1.0) for g in got]
+    assert np.allclose(got, ref, rtol=tol)
+
+
+@pytest.mark.slow
+def test_free_hub_and_tip_mass_with_stiffening():
+    """A free hub: Ritz methods agree (FEM 60 vs 12 assumed modes); a tip mass adds its
+    centrifugal force M Ω²(R + L) to N (prescribed hub, against the oracle with μ = M/ρAL)."""
+    free = [flexsym.load("spinup_beam", m, n, assumptions={"prescribed_hub": False})
+            for m, n in (("fem", 60), ("assumed_modes", 12))]
+    a, b = (dimensionless(m, 3, 5.0, 0.2) for m in free)
+    assert np.allclose(a, b, rtol=2e-4)
+    tip = flexsym.load("spinup_beam", "fem", 60, assumptions={"tip_mass": True})
+    p = tip.params()
+    P = dict(zip(tip.parameter_names, p))
+    mu = 0.5
+    s = scale(tip, p)
+    got = tip.natural_frequencies(2, {"Omega": 4 * s, "M_tip": mu * P["rho"] * P["A"] * P["L"]})
+    ref = [root_near(g / s, gamma=4.0, inplane=True, mu=mu) for g in got]
+    assert np.allclose(got / s, ref, rtol=1e-6)
