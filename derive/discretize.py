@@ -160,6 +160,8 @@ def assumed_modes_apply(system: System) -> str | None:
     if len(system.fields) != 1 or system.fields[0].order != 4 or \
             not system.fields[0].clamped_root:
         return "cantilever assumed modes describe one beam clamped to a rigid body"
+    if system.fields[0].pinned_tip:
+        return "cantilever assumed modes do not vanish at a pinned tip"
     return None
 
 
@@ -267,6 +269,8 @@ def fem_layout(system: System, parameters: list) -> dict:
                 ends[which] = {"kind": "coordinate", "index": ident[0]}
             elif which == "root" and fld.clamped_root:
                 ends[which] = {"kind": "clamped"}
+            elif which == "tip" and fld.pinned_tip:
+                ends[which] = {"kind": "pinned"}       # f = 0, f_x free
             else:
                 ends[which] = {"kind": "free"}
         fields.append({"name": fld.name, "node_dofs": fld.end_quantities,

@@ -54,6 +54,46 @@ def scaled_basis(order: int = 4, kind: str = "real", arg=lam):
     return funcs
 
 
+# Wavenumbers of an axially loaded beam, kept as symbols while the boundary rows are built
+# (their λ-degree is 1) and replaced by their expressions in λ at the end.
+dlt = sp.Symbol("δ", positive=True)
+eps = sp.Symbol("ε", positive=True)
+
+
+def loaded_basis(kind="real"):
+    """sin δξ/δ, cos δξ, e^{−εξ}, e^{−ε} sinh(εξ)/ε: the axially loaded beam's solutions,
+    bounded on [0, 1] and independent as δ → 0 (tension, λ → 0) or ε → 0 (compression, λ → 0,
+    the approach to buckling): there they tend to ξ and 1 (e^{−εξ}, e^{ε(ξ−1)} would merge).
+    e^{−ε} sinh εξ overflows only for ε > 700 (lambda_max ≤ 700 with an end load)."""
+    if kind != "real":
+        raise ValueError("the axially loaded beam has a real basis only (no complex λ)")
+    return [sp.sin(dlt * xi) / dlt, sp.cos(dlt * xi), sp.exp(-eps * xi),
+            sp.exp(-eps) * sp.sinh(eps * xi) / eps]
+
+
+def loaded_wavenumbers(n):
+    """(δ, ε) of Y⁽⁴⁾ + n Y″ − λ⁴ Y = 0 (d/dξ; n = NL²/EI, compression positive): the roots
+    of r⁴ + n r² − λ⁴ are ±iδ, ±ε with
+
+        δ² = n/2 + √(n²/4 + λ⁴),   ε² = −n/2 + √(n²/4 + λ⁴)
+
+    (seed 003 eqs. 3.3–3.8, BRIEF § E; basis :func:`loaded_basis`). n = 0 gives δ = ε = λ."""
+    mu = sp.sqrt(n ** 2 / 4 + lam ** 4)
+    return sp.sqrt(n / 2 + mu), sp.sqrt(mu - n / 2)
+
+
+def stable_wavenumbers(n):
+    """The same δ, ε without cancellation for λ⁴ ≪ n² (near λ = 0, where μ ∓ |n|/2 would lose
+    every digit and even turn negative): with big = μ + |n|/2 and small = λ⁴/big (δ²ε² = λ⁴),
+    δ² is big in compression and small in tension, ε² the other (sign(n) selects)."""
+    mu = sp.sqrt(n ** 2 / 4 + lam ** 4)
+    big = mu + sp.sqrt(n ** 2) / 2
+    small = lam ** 4 / big
+    sg = sp.sign(n)
+    return (sp.sqrt(((1 + sg) * big + (1 - sg) * small) / 2),
+            sp.sqrt(((1 - sg) * big + (1 + sg) * small) / 2))
+
+
 @dataclass
 class FieldSolution:
     name: str
@@ -63,6 +103,7 @@ class FieldSolution:
     basis: sp.Matrix             # rows F, F', ... (d/dx), columns: basis functions at ξ
     frame: sp.Expr               # R + Lξ for the beam (W = Y − frame·Θ), 0 otherwise
     slice: tuple                 # (start, stop) in z
+    funcs: list = None           # the basis functions of ξ (columns of ``basis``)
 
 
 @dataclass
@@ -79,6 +120,7 @@ class ExactModel:
     omega_squared: sp.Expr       # ω² as a function of λ
     rigid_modal_mass: sp.Expr    # 2T for the rigid rotation of everything at unit rate
     row_degrees: list
+    waves: dict = None           # {δ, ε: expression in λ} of an axially loaded beam, else {}
 
 
 def _coefficient_pair(field_eq, func):
@@ -89,6 +131,14 @@ def _coefficient_pair(field_eq, func):
     a = field_eq.coeff(top)
     b = field_eq.coeff(sp.diff(func, t, 2))
     return top.derivative_count, a, b
+
+
+def _axial_coefficient(field_eq, func, a, length):
+    """n = c L²/a of a bending equation a f⁽⁴⁾ + c f″ + b f_tt + … = 0 (constant c: the
+    axial end load, n = NL²/EI compression positive); 0 for other fields or without load."""
+    if not any(d.expr == func and d.derivative_count == 4 for d in field_eq.atoms(sp.Derivative)):
+        return sp.Integer(0)
+    return sp.simplify(sp.expand(field_eq).coeff(sp.diff(func, x, 2)) * length ** 2 / a)
 
 
 def _reference_frequency(eom):
@@ -110,6 +160,7 @@ class _Harmonic:
     def __init__(self, eom, basis):
         self.system = system = eom.system
         self.basis = basis
+        self.waves = self.numeric_waves = {}
         self.ref, self.s2 = _reference_frequency(eom)
         omega2 = -self.s2
         self.U = [sp.Symbol(f"U_{name}") for name in system.inputs]
@@ -119,19 +170,28 @@ class _Harmonic:
             n, a, b = _coefficient_pair(eom.field_equations[fld.name], fld.func)
             if n != fld.order:
                 raise ValueError(f"field {fld.name}: unexpected order {n}")
-            if fld is self.ref:
+            wave_exp = None      # ε of an axially loaded beam
+            load = _axial_coefficient(eom.field_equations[fld.name], fld.func, a, fld.length)
+            if fld is self.ref and load != 0:   # Y⁽⁴⁾ + n Y″ − λ⁴ Y = 0 (d/dξ)
+                wave, wave_exp = dlt, eps
+                self.waves = dict(zip((dlt, eps), loaded_wavenumbers(load)))
+                self.numeric_waves = dict(zip((dlt, eps), stable_wavenumbers(load)))
+            elif load != 0:
+                raise ValueError(f"field {fld.name}: an axial load on a second beam")
+            elif fld is self.ref:
                 wave = lam
             elif n == 2:   # a F'' + b s² F = 0, s² = −ω²  →  F'' = −(Λ/L)² F, (Λ/L)² = −b ω²/a
                 wave = sp.sqrt(sp.simplify(-b * omega2 / a)) * fld.length
             else:
                 wave = sp.root(sp.simplify(-b * self.s2 / a), 4) * fld.length
-            funcs = scaled_basis(n, basis, wave)
+            funcs = (loaded_basis(basis) if wave_exp is not None
+                     else scaled_basis(n, basis, wave))
             coeffs = list(sp.symbols(f"{fld.name}_c1:{len(funcs) + 1}"))
             frame = (fld.frame[1] + fld.length * xi) if fld.frame else sp.Integer(0)
             rows = sp.Matrix([[sp.diff(f, xi, k) / fld.length ** k for f in funcs]
                               for k in range(n)])
             self.solutions[fld.name] = FieldSolution(fld.name, n, wave, coeffs, rows, frame,
-                                                     (start, start + len(coeffs)))
+                                                     (start, start + len(coeffs)), funcs)
             start += len(coeffs)
             self.z += coeffs
             self.unknowns += [str(c) for c in coeffs]
@@ -150,7 +210,7 @@ class _Harmonic:
         fld = self.system.field_named(fname)
         sol = self.solutions[fname]
         val = sum(c * sp.diff(f, xi, k) / fld.length ** k for c, f in
-                  zip(sol.coefficients, scaled_basis(sol.order, self.basis, sol.wavenumber)))
+                  zip(sol.coefficients, sol.funcs))
         val = val.subs(xi, x / fld.length)
         if fld.frame is not None:
             q, offset = fld.frame
@@ -239,7 +299,7 @@ def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
         raise ValueError("no continuum left (rigid/lumped parts only): use the lumped method")
     h = _Harmonic(eom, basis)
     for fname, feq in eom.field_equations.items():
-        residual = sp.simplify(sp.expand(h(feq).subs(s ** 2, h.s2)))
+        residual = sp.simplify(sp.expand(h(feq).subs(s ** 2, h.s2)).subs(h.waves))
         if residual != 0:
             raise ValueError(f"basis does not solve the field equation of {fname}: {residual}")
     rows = [h(bc.expr) for bc in eom.boundary_conditions]
@@ -247,6 +307,8 @@ def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
     if len(rows) != len(h.z):
         raise ValueError(f"{len(rows)} conditions for {len(h.z)} unknowns")
     matrix, rhs, degrees = _boundary_matrix(h, rows)
+    h.waves = h.numeric_waves      # checked above with the plain formulas
+    matrix, rhs = matrix.subs(h.waves), rhs.subs(h.waves)
     out_rows = {name: h.row(h(sp.sympify(out.expr)), f"output {name}")
                 for name, out in system.outputs.items()}
     in_rows = {name: h.row(h(sp.sympify(sum(c * pq for pq, c in inp.work.items()))),
@@ -261,8 +323,15 @@ def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
             raise ValueError("odd powers of s in a reaction (damping is not supported here)")
         in_rows[name] = h.row(val, f"reaction of {q}")
     density, lumped = _modal_kinetic(h)
+    if h.waves:      # δ, ε → their expressions in λ (axially loaded beam)
+        out_rows = {k: v.subs(h.waves) for k, v in out_rows.items()}
+        in_rows = {k: v.subs(h.waves) for k, v in in_rows.items()}
+        density, lumped = density.subs(h.waves), lumped.subs(h.waves)
+        for sol in h.solutions.values():
+            sol.basis, sol.wavenumber = sol.basis.subs(h.waves), sol.wavenumber.subs(h.waves)
+            sol.funcs = [f.subs(h.waves) for f in sol.funcs]
     return ExactModel(matrix, rhs, out_rows, in_rows, h.unknowns, h.solutions, density, lumped,
-                      -h.s2, _rigid_modal_mass(system), degrees)
+                      -h.s2, _rigid_modal_mass(system), degrees, h.waves)
 
 
 def characteristic_function(model: ExactModel, simplify=True) -> sp.Expr:
@@ -309,9 +378,12 @@ def _lambda_degree(expr) -> int:
     expr = sp.expand(expr)
     if expr == 0:
         return 0
-    reps = {f: sp.Dummy() for f in expr.atoms(sp.sin, sp.cos, sp.exp)}
+    reps = {f: sp.Dummy() for f in expr.atoms(sp.sin, sp.cos, sp.exp, sp.sinh, sp.cosh)}
+    reps.update({p: sp.Dummy() for p in expr.atoms(sp.Pow)      # 1/δ, 1/ε of the basis
+                 if p.base in (dlt, eps) and p.exp.is_negative})
     poly = expr.xreplace(reps)
-    return int(sp.Poly(poly, lam).degree())
+    gens = [g for g in (lam, dlt, eps) if poly.has(g)] or [lam]
+    return int(sp.Poly(poly, *gens).total_degree())
 
 
 def separable(eom: EquationsOfMotion) -> str | None:

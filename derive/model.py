@@ -89,7 +89,12 @@ def _derive(cfg: Configuration) -> Derivation:
         why_not = separable(eom)
         if why_not is None:
             ex = derive_exact(eom)
-            ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
+            ex_c = None
+            if ex.waves:   # δ(λ), ε(λ) of an axial load: no closed-form complex parts
+                unavailable["zeros"] = ("the axially loaded beam's wavenumbers √(n/2 ± "
+                                        "√(n²/4 + λ⁴)) have no real/imaginary split here")
+            else:
+                ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
             functions += _exact_functions(system, ex, ex_c, P)
             methods["exact"] = {"n": 0}
             methods["system_modes"] = {"n": int(cfg.method_option("system_modes", "modes", 4))}
@@ -136,10 +141,6 @@ def _exact_functions(system, ex, ex_c, P):
     a, b = sp.symbols("λr λi", real=True)
     C = _stack(ex.outputs, n)
     G = _stack(ex.input_rows, n)
-    C_c = _stack(ex_c.outputs, n)
-    Mr, Mi = _complex_parts(ex_c.matrix, a, b)
-    br, bi = _complex_parts(ex_c.rhs, a, b)
-    Cr, Ci = _complex_parts(C_c, a, b)
     z = sp.symbols(f"z0:{n}")
     zmap = {sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)}
     kin_d = ex.kinetic_density.subs(zmap)
@@ -155,17 +156,21 @@ def _exact_functions(system, ex, ex_c, P):
                      [L, P], [("M", ex.matrix.subs(sub)), ("B", ex.rhs.subs(sub)),
                               ("C", C.subs(sub)), ("G", G.subs(sub)),
                               ("rates", rates.subs(sub))],
-                     [("dM", "M", "lam")]),
-        FunctionSpec("characteristic_complex",
-                     "Re/Im of M, B, C at complex λ = lam_re + i lam_im (exponential basis, "
-                     "bounded in the first quadrant), and ∂/∂lam_re.",
-                     [("lam_re", [a]), ("lam_im", [b]), P],
-                     [("M_re", Mr), ("M_im", Mi), ("B_re", br), ("B_im", bi),
-                      ("C_re", Cr), ("C_im", Ci)],
-                     [("dM_re", "M_re", "lam_re"), ("dM_im", "M_im", "lam_re"),
-                      ("dC_re", "C_re", "lam_re"), ("dC_im", "C_im", "lam_re"),
-                      ("dB_re", "B_re", "lam_re"), ("dB_im", "B_im", "lam_re")]),
-    ]
+                     [("dM", "M", "lam")])]
+    if ex_c is not None:
+        C_c = _stack(ex_c.outputs, n)
+        Mr, Mi = _complex_parts(ex_c.matrix, a, b)
+        br, bi = _complex_parts(ex_c.rhs, a, b)
+        Cr, Ci = _complex_parts(C_c, a, b)
+        out.append(FunctionSpec(
+            "characteristic_complex",
+            "Re/Im of M, B, C at complex λ = lam_re + i lam_im (exponential basis, "
+            "bounded in the first quadrant), and ∂/∂lam_re.",
+            [("lam_re", [a]), ("lam_im", [b]), P],
+            [("M_re", Mr), ("M_im", Mi), ("B_re", br), ("B_im", bi), ("C_re", Cr), ("C_im", Ci)],
+            [("dM_re", "M_re", "lam_re"), ("dM_im", "M_im", "lam_re"),
+             ("dC_re", "C_re", "lam_re"), ("dC_im", "C_im", "lam_re"),
+             ("dB_re", "B_re", "lam_re"), ("dB_im", "B_im", "lam_re")]))
     for name, sol in ex.fields.items():
         out.append(FunctionSpec(
             f"mode_basis_{name}", f"Rows F, F', ... (d/dx) of the basis of field {name} at "

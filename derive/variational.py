@@ -148,10 +148,15 @@ def hamilton(system: System) -> EquationsOfMotion:
                 bcs.append(BoundaryCondition(name, end, "geometric", name + "_x",
                                              boundary_function(1, name)(end, t)))
                 continue
+            if which == "tip" and fld.pinned_tip:     # hinge: δf(L) = 0, moment natural
+                bcs.append(BoundaryCondition(name, end, "geometric", name,
+                                             boundary_function(0, name)(end, t)))
             if fld.order == 4:
                 bcs.append(BoundaryCondition(
                     name, end, "natural", name + "_x",
                     sp.expand(at_end(sign * P_fx + pfx, f, end) + forces.get(fld.at(which, 1), 0))))
+            if which == "tip" and fld.pinned_tip:
+                continue
             expr = sp.expand(at_end(sign * P_f + pf, f, end) + forces.get(fld.at(which, 0), 0))
             for q, (g, gend) in system.identified.items():
                 if g is fld and gend == which:

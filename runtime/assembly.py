@@ -24,7 +24,8 @@ def numbering(layout: dict, n: int):
         for node in range(n + 1):
             for k in range(fld["node_dofs"]):
                 end = fld["root"] if node == 0 else fld["tip"] if node == n else None
-                if end is not None and end["kind"] == "clamped":
+                if end is not None and (end["kind"] == "clamped"
+                                        or end["kind"] == "pinned" and k == 0):
                     index[fld["name"], node, k] = None
                 elif end is not None and end["kind"] == "coordinate" and k == 0:
                     index[fld["name"], node, k] = end["index"]

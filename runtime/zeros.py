@@ -10,8 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import ConfigError
+
 
 def zeros(model, output, k, p, input_index=0):
+    why = model.meta["unavailable"].get("zeros")
+    if why:
+        raise ConfigError(f"{model.name}: zeros are not available ({why})")
     oi = model.output_index(output)
     fc = model.function("characteristic_complex")
     j = input_index

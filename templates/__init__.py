@@ -26,6 +26,10 @@ class CasadiPrinter(PythonCodePrinter):
     def __init__(self):
         super().__init__({"fully_qualified_modules": True, "standard": "python3"})
         self.known_functions = {f: "ca." + f for f in self._casadi_functions}
+        self.known_functions["Abs"] = "ca.fabs"
+
+    def _print_sign(self, expr):
+        return f"ca.sign({self._print(expr.args[0])})"
 
     def _print_Pi(self, expr):
         return "ca.pi"

@@ -161,3 +161,93 @@ def test_free_hub_and_tip_mass_with_stiffening():
     got = tip.natural_frequencies(2, {"Omega": 4 * s, "M_tip": mu * P["rho"] * P["A"] * P["L"]})
     ref = [root_near(g / s, gamma=4.0, inplane=True, mu=mu) for g in got]
     assert np.allclose(got / s, ref, rtol=1e-6)
+
+
+# -- constant end load: exact solution, buckling -------------------------------------------
+def clamped_hinged_critical_load():
+    """n_cr of the clamped–hinged column: first positive root of tan x = x, squared."""
+    from scipy.optimize import brentq
+    return brentq(lambda z: np.sin(z) - z * np.cos(z), 4.0, 4.6, xtol=1e-15) ** 2
+
+
+@pytest.fixture(scope="module")
+def columns():
+    """The dimensionless sets (EI = ρA = L = 1): N is n = NL²/EI and ω = λ²."""
+    return {"free": flexsym.load("loaded_beam", "exact"),
+            "hinged": flexsym.load("loaded_column", "exact")}
+
+
+@pytest.mark.parametrize("tip", ["free", "hinged"])
+@pytest.mark.parametrize("n", [-6.0, 1.0, 2.2])
+def test_end_load_exact_against_oracle(columns, tip, n):
+    """Exact roots (wavenumbers δ, ε of seed 003) against the shooting solution, tension
+    (n < 0) and compression; FEM 60 to 1e-6 of them (and 12 assumed modes for the free tip)."""
+    model = columns[tip]
+    lam = model.eigenvalues(3, {"N": n})
+    ref = [np.sqrt(root_near(l * l, n_c=n, tip=tip)) for l in lam]
+    assert np.allclose(lam, ref, rtol=1e-9)
+    fem = model.sibling("fem", 60).eigenvalues(3, {"N": n})
+    assert np.allclose(fem, lam, rtol=1e-6)
+    if tip == "free":
+        am = model.sibling("assumed_modes", 12).eigenvalues(3, {"N": n})
+        assert np.allclose(am, lam, rtol=2e-4)
+
+
+@pytest.mark.parametrize("tip", ["free", "hinged"])
+def test_buckling_first_frequency_vanishes_at_critical_load(columns, tip):
+    """λ₁ → 0 as n → n_cr (π²/4 free, 20.19 hinged): λ₁⁴ falls linearly to 0 there (λ₁⁴ at
+    0.1 % and 0.2 % below n_cr in ratio 1 : 2), and beyond n_cr the Ritz model has ω² < 0."""
+    n_cr = np.pi ** 2 / 4 if tip == "free" else clamped_hinged_critical_load()
+    model = columns[tip]
+    l1, l2 = (model.eigenvalues(1, {"N": n_cr * (1 - f)})[0] for f in (1e-3, 2e-3))
+    assert l1 < 0.6 * model.eigenvalues(1, {"N": n_cr * 0.99})[0]     # (1e-3/1e-2)^¼ = 0.56
+    assert l1 < 0.2 * model.eigenvalues(1, {"N": 0.0})[0]
+    assert l2 ** 4 / l1 ** 4 == pytest.approx(2.0, rel=0.01)
+    fem = model.sibling("fem", 30)
+    M, K = fem.ritz(fem.params({"N": n_cr * 1.001}))[:2]
+    import scipy.linalg as sla
+    w2 = sla.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)    # the clamped beam's DOFs
+    assert w2[0] < 0 < w2[1]
+    M, K = fem.ritz(fem.params({"N": n_cr * 0.999}))[:2]
+    assert sla.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)[0] > 0
+
+
+def test_frequency_falls_linearly_with_small_load(columns):
+    """Near n = 0, dλ₁⁴/dn = −∫φ'²/∫φ² of the unloaded cantilever mode (Rayleigh quotient
+    ω² = (∫EIφ''² − N∫φ'²)/∫ρAφ²), φ the closed-form clamped–free mode."""
+    from flexsym.derive.admissible import cantilever_mode, cantilever_roots, gauss_legendre
+    xi, wts = gauss_legendre(200)
+    r = cantilever_roots(1)[0]
+    slope = -(wts @ cantilever_mode(r, xi, 1) ** 2) / (wts @ cantilever_mode(r, xi, 0) ** 2)
+    model = columns["free"]
+    dn = 1e-3
+    l4 = [model.eigenvalues(1, {"N": n})[0] ** 4 for n in (-dn, dn)]
+    assert (l4[1] - l4[0]) / (2 * dn) == pytest.approx(slope, rel=1e-5)
+
+
+def test_loaded_mode_satisfies_clamped_slope_with_corrected_34(columns):
+    """Seed 003 (3.4) corrected: φ = cosh εξ − cos δξ − ξ_c (sinh εξ − (ε/δ) sin δξ), ξ_c from
+    φ''(1) = 0; the exact mode of the loaded cantilever has that shape and φ'(0) = 0, while
+    the printed form (without ε/δ) has φ'(0) = ξ_c(δ − ε) ≠ 0."""
+    model = columns["free"]
+    n = 2.0
+    p = model.params({"N": n})
+    lam = model.exact_roots(1, p)[0]
+    mu = np.sqrt(n * n / 4 + lam ** 4)
+    d, e = np.sqrt(n / 2 + mu), np.sqrt(mu - n / 2)
+    xic = (e ** 2 * np.cosh(e) + d ** 2 * np.cos(d)) / (e ** 2 * np.sinh(e) + e * d * np.sin(d))
+    xs = np.linspace(0, 1, 21)
+    phi = np.cosh(e * xs) - np.cos(d * xs) - xic * (np.sinh(e * xs) - e / d * np.sin(d * xs))
+    z = model.null_vector(lam, p)
+    w = model.field_shape(lam, z, xs, p, "w")
+    w = w * phi[-1] / w[-1]
+    assert np.allclose(w, phi, atol=1e-9 * np.abs(phi).max())
+    slope = model.field_shape(lam, z, [0.0], p, "w", derivative=1)[0]
+    assert abs(slope) < 1e-12 * np.abs(model.field_shape(lam, z, xs, p, "w", 1)).max()
+    assert abs(xic * (d - e)) > 0.1            # φ'(0) of the printed (3.4)
+
+
+def test_zeros_unavailable_with_end_load():
+    run = subprocess.run([FLEXSYM, "zeros", "loaded_beam", "--output", "tip_deflection"],
+                         capture_output=True, text=True)
+    assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1

@@ -53,6 +53,7 @@ class Field:
     point_V: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
                                                        "tip": sp.Integer(0)})
     clamped_root: bool = False
+    pinned_tip: bool = False      # f(L) = 0 (a hinge), f_x(L) free
     frame: tuple = None           # (coordinate q, offset R): y = (R + x) q + w
     rigid_value: int = 0          # f in the rigid-body mode at unit rate (0: rides its frame)
 

@@ -32,7 +32,9 @@ class EulerBernoulliBeam(Component):
     - ``flapwise``: the beam bends out of the plane of rotation: y = w (the hub angle does not
       move it), T = ½ ∫ ρA (ẇ² + (R + x)² θ̇²) dx;
     - ``end_load``: a dead axial force N at the tip (role ``end_load``, compression positive):
-      V gains −½ ∫ N w'² dx, EI w'''' + N w'' + ρA ẅ = 0, EI w'''(L) = −N w'(L)."""
+      V gains −½ ∫ N w'² dx, EI w'''' + N w'' + ρA ẅ = 0, EI w'''(L) = −N w'(L);
+    - ``pinned_tip``: a hinge at the tip, w(L) = 0 and w''(L) = 0 (with an end load the
+      clamped–hinged column, buckling at NL²/EI = 20.19)."""
     type_name = "euler_bernoulli_beam"
     stage = 20
     roles = {"modulus": ParameterSpec("modulus", doc="Young's modulus E"),
@@ -55,7 +57,8 @@ class EulerBernoulliBeam(Component):
                                           "the plane of rotation, softens it by rho*A*Omega^2)"),
         "flapwise": (False, "the beam bends out of the plane of rotation (flapwise) instead "
                             "of in it"),
-        "end_load": (False, "a dead axial force N at the tip (compression positive)")}
+        "end_load": (False, "a dead axial force N at the tip (compression positive)"),
+        "pinned_tip": (False, "the tip is hinged (w(L) = 0, free slope) instead of free")}
     offers = {"position": "y(a, t) at x = a (an output with at = a/L)",
               "deflection": "w(a, t) at x = a (an output with at = a/L)",
               "tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
@@ -99,6 +102,7 @@ class EulerBernoulliBeam(Component):
         flapwise = bool(assumptions.get("flapwise"))
         beam = Field("w", w, L, 4, decl.name, clamped_root=True,
                      frame=None if flapwise else (theta, offset))
+        beam.pinned_tip = bool(assumptions.get("pinned_tip"))
         beam.density_V = EI * sp.diff(w, x, 2) ** 2 / 2
         spin = sym["rate"] if assumptions.get("centrifugal_stiffening") else None
         if spin is None and not flapwise:
