@@ -125,6 +125,9 @@ def _derive(cfg: Configuration) -> Derivation:
         methods["lumped"] = {"n": 0}
     if cfg.scaling is not None:
         functions += _scaling_functions(cfg, names)
+    axial = _axial_scales(system, P)
+    if axial is not None:
+        functions.append(axial[0])
     layout = fem_layout(system, names)
     layout["prescribed"] = [{"coordinate": system.coords.index(q),
                              "input": list(system.inputs).index(name)}
@@ -132,6 +135,8 @@ def _derive(cfg: Configuration) -> Derivation:
     if am is None:
         unavailable["assumed_modes"] = assumed_modes_apply(system)
     meta = metadata(cfg, system, names, ex, methods, layout, unavailable=unavailable)
+    if axial is not None:
+        meta["axial"] = axial[1]
     return Derivation(cfg, names, psyms, system, eom, ex, am, points, functions, meta)
 
 
@@ -206,6 +211,20 @@ def _rigid_mode(system, ex):
         raise ValueError("a prescribed coordinate must be the only rigid coordinate")
     return sp.Integer(1), [sp.Integer(int(i.prescribes is not None))
                            for i in system.inputs.values()]
+
+
+def _axial_scales(system, P):
+    """For a beam that declares a steady rate or an end load: the function giving EI, ρA, L
+    (so that γ = Ω√(ρAL⁴/EI), n = NL²/EI, δ = R/L can be set by any consumer) and the names
+    of the parameters in those roles (None where the configuration has none)."""
+    port = next((p for p in system.ports.values() if "axial" in p), None)
+    if port is None or not (port["axial"]["rate"] or port["axial"]["end_load"]):
+        return None
+    EI, rhoA, L = port["section"]
+    spec = FunctionSpec("axial_scales", "EI, ρA and L of the beam (γ = Ω√(ρAL⁴/EI), "
+                        "n = NL²/EI, δ = R/L).", [P],
+                        [("scales", sp.Matrix([EI, rhoA, L]))])
+    return spec, dict(sorted(port["axial"].items()))
 
 
 def _scaling_functions(cfg, names):

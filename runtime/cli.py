@@ -334,8 +334,9 @@ def cmd_generate(args):
 def cmd_report(args):
     from .report import write_report
     from .files import ensure_dir, move_into
-    from .model import Model
-    name = Model(args.config).name
+    from . import loader
+    from .model import locate
+    name = loader.read_metadata(locate(args.config))["config"]   # any method: no model needed
     if args.out is None:                     # the default report/<name>: report/ may be new
         ensure_dir(prepare_out_dir("report"))
     out = prepare_out_dir(args.out or f"report/{name}", force=args.force)

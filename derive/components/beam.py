@@ -115,7 +115,10 @@ class EulerBernoulliBeam(Component):
             beam.density_V += geometric_stiffness(-sym["end_load"], w)
         system.fields.append(beam)
         system.ports[decl.name] = {"field": beam, "spin": spin, "flapwise": flapwise,
-                                   "hub": (theta, offset)}
+                                   "hub": (theta, offset), "section": (EI, rhoA, L),
+                                   "axial": {"rate": decl.params.get("rate"),
+                                             "end_load": decl.params.get("end_load"),
+                                             "radius": str(offset) if offset != 0 else None}}
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):

@@ -19,8 +19,9 @@ import flexsym
 def report_families() -> dict:
     """Report families by source paper: (sections, context). A configuration names its family
     with ``report = "..."`` (metadata.json ``report``)."""
-    from . import craig1990, kural_ozkaya2001
-    return {"craig1990": (craig1990.SECTIONS, craig1990.Context),
+    from . import axial, craig1990, kural_ozkaya2001
+    return {"axial": (axial.SECTIONS, axial.Context),
+            "craig1990": (craig1990.SECTIONS, craig1990.Context),
             "kural_ozkaya2001": (kural_ozkaya2001.SECTIONS, kural_ozkaya2001.Context)}
 
 
@@ -36,7 +37,9 @@ def write_report(config_name: str, out_dir: str, progress=print) -> Path:
     line, no traceback), the report is still written, and then RuntimeError is raised.
     """
     from ..errors import ConfigError
-    family = flexsym.load(config_name).meta.get("report")
+    from .. import loader
+    from ..model import locate
+    family = loader.read_metadata(locate(config_name)).get("report")
     if family not in report_families():
         raise ConfigError(f"{config_name} declares no report (report = one of "
                           f"{', '.join(sorted(report_families()))})")

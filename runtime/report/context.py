@@ -12,7 +12,14 @@ class BaseContext:
         self.config = config_name
         self.out = Path(out_dir)
         self.progress = progress
-        self.exact = flexsym.load(config_name, method="exact")
+        self._exact = None
+
+    @property
+    def exact(self):
+        """The exact model (loaded when a section first asks: not every configuration has one)."""
+        if self._exact is None:
+            self._exact = flexsym.load(self.config, method="exact")
+        return self._exact
 
     def model(self, method, n=None, **kwargs):
         """The same configuration by another method (``assumptions=...`` for a variant)."""

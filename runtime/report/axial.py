@@ -1,0 +1,196 @@
+"""Report sections of the axial-force family (second-order beam theory; issue 10, BRIEF § E).
+
+For any configuration whose beam declares a steady rate and/or an end load (metadata
+``axial``: the parameter names in those roles; generated ``axial_scales``: EI, ρA, L): the
+rotating cantilever's frequencies vs the dimensionless rate γ = Ω√(ρAL⁴/EI) for hub-radius
+ratios δ = R/L, flapwise and in the plane of rotation, with the FEM / assumed-mode convergence
+study; the frequencies of the end-loaded beam vs n = NL²/EI up to buckling, free and hinged
+tip. Variants are the configuration's own assumptions, generated on demand. Nothing published
+is typed in: every number is computed here.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from ..errors import ConfigError  # noqa: E402
+from .context import BaseContext  # noqa: E402
+from .tables import _g, _rate, _table  # noqa: E402
+
+GAMMAS = np.linspace(0.0, 12.0, 13)
+DELTAS = (0.0, 0.5, 1.0)
+TABLE_GAMMAS = (0.0, 1.0, 2.0, 3.0, 5.0, 10.0, 12.0)
+DIRECTIONS = (("flapwise", True), ("in-plane", False))
+FEM_PLOT = 40
+FEM_REFERENCE = 120
+FEM_STUDY = (4, 8, 16, 32)
+AM_STUDY = (3, 6, 9, 12)
+K = 3
+
+
+class Context(BaseContext):
+    def __init__(self, config_name, out_dir, progress):
+        super().__init__(config_name, out_dir, progress)
+        self._models = {}
+        base = self.model("fem", 4)
+        self.roles = base.meta.get("axial")
+        if not self.roles:
+            raise ConfigError(f"{config_name}: its beam declares no rate or end load")
+
+    def variant(self, method, n, **flags):
+        """The configuration with assumptions switched (cached)."""
+        key = (method, n, tuple(sorted(flags.items())))
+        if key not in self._models:
+            self._models[key] = self.model(method, n, assumptions=flags or None,
+                                           progress=self.progress)
+        return self._models[key]
+
+    def scales(self, model, p):
+        EI, rhoA, L = np.asarray(model.function("axial_scales")(p).full()).ravel()
+        return EI, rhoA, L
+
+    def rotating(self, method, n, flapwise):
+        return self.variant(method, n, centrifugal_stiffening=True, prescribed_hub=True,
+                            flapwise=flapwise, end_load=False, pinned_tip=False)
+
+    def rotating_bar(self, model, gamma, delta, k=K):
+        """ω̄ = ω√(ρAL⁴/EI) of the first k modes at (γ, δ)."""
+        p = model.params()
+        EI, rhoA, L = self.scales(model, p)
+        s = np.sqrt(EI / (rhoA * L ** 4))
+        over = {self.roles["rate"]: gamma * s}
+        if self.roles.get("radius"):
+            over[self.roles["radius"]] = delta * L
+        elif delta:
+            raise ConfigError("this configuration has no hub radius (δ = 0 only)")
+        return model.natural_frequencies(k, over) / s
+
+
+def _deltas(c):
+    return DELTAS if c.roles.get("radius") else (0.0,)
+
+
+# -- 1. rotating cantilever vs γ ------------------------------------------------------------
+def section_rotating(c: Context):
+    if not c.roles.get("rate"):
+        return "## 1. Rotating cantilever\n\nThe beam declares no steady rate.\n"
+    s = ("## 1. Rotating cantilever: ω̄ = ω√(ρAL⁴/EI) vs γ = Ω√(ρAL⁴/EI)\n\n"
+         "Beam clamped at radius R = δL to a hub turning steadily at Ω (assumptions "
+         "`centrifugal_stiffening`, `prescribed_hub`), geometric stiffness of the centrifugal "
+         "force N(x) = ρAΩ²∫ₓᴸ(R + s)ds; in the plane of rotation also the softening −ρAΩ²w "
+         f"(`flapwise = false`). FEM, {FEM_PLOT} Hermite elements (the exact method does not "
+         "apply: N varies along x).\n\n")
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    rows = []
+    for ax, (label, flap) in zip(axs, DIRECTIONS):
+        fem = c.rotating("fem", FEM_PLOT, flap)
+        for delta in _deltas(c):
+            c.progress(f"  {label}, δ = {delta:g}")
+            lam = np.array([c.rotating_bar(fem, g, delta) for g in GAMMAS])
+            for i in range(K):
+                ax.plot(GAMMAS, lam[:, i], ["-", "--", ":"][i], color=f"C{_deltas(c).index(delta)}",
+                        label=f"δ = {delta:g}" if i == 0 else None)
+        ax.set(title=label, xlabel="γ", ylabel="ω̄")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        for g in TABLE_GAMMAS:
+            rows.append([label, g] + list(c.rotating_bar(fem, g, 0.0)))
+    fig.suptitle("Rotating cantilever: first three frequencies (modes 1–3: solid, dashed, dotted)")
+    fig.tight_layout()
+    fig.savefig(c.out / "rotating_frequencies.png", dpi=110)
+    plt.close(fig)
+    s += "![rotating](rotating_frequencies.png)\n\nδ = 0:\n\n"
+    s += _table(["bending", "γ"] + [f"ω̄{i + 1}" for i in range(K)], rows)
+    s += ("\nIn the plane of rotation ω̄² = ω̄²_flap − γ² mode by mode (the softening shifts "
+          "K by −ρAΩ² M): max |ω̄²_in − (ω̄²_flap − γ²)|/ω̄²_in over the table = "
+          f"{_g(_relation_gap(rows), 3)}.\n")
+    return s
+
+
+def _relation_gap(rows):
+    flap = {r[1]: np.array(r[2:]) for r in rows if r[0] == "flapwise"}
+    inpl = {r[1]: np.array(r[2:]) for r in rows if r[0] == "in-plane"}
+    return max(float(np.max(np.abs(inpl[g] ** 2 - (flap[g] ** 2 - g * g)) / inpl[g] ** 2))
+               for g in flap)
+
+
+# -- 2. convergence -------------------------------------------------------------------------
+def section_convergence(c: Context):
+    if not c.roles.get("rate"):
+        return ""
+    cases = [(12.0, _deltas(c)[-1]), (5.0, 0.0)]
+    s = ("## 2. Convergence: FEM and cantilever assumed modes under centrifugal stiffening\n\n"
+         f"Relative error of ω̄₁..₃ against FEM with {FEM_REFERENCE} elements; observed rate = "
+         "slope of log error vs log n (last three points above 1e-12). Hermite elements "
+         "converge like h⁴ in frequency; cantilever modes, which do not satisfy the loaded "
+         "tip's natural condition and carry no axial-force information, converge slowly.\n\n")
+    for label, flap in DIRECTIONS:
+        ref_model = c.rotating("fem", FEM_REFERENCE, flap)
+        for gamma, delta in cases:
+            ref = c.rotating_bar(ref_model, gamma, delta)
+            rows = []
+            for method, ns in (("fem", FEM_STUDY), ("assumed_modes", AM_STUDY)):
+                err = np.array([np.abs(c.rotating_bar(c.rotating(method, n, flap), gamma, delta)
+                                       / ref - 1) for n in ns])
+                for i in range(K):
+                    rows.append([method, f"ω̄{i + 1} = {_g(ref[i], 7)}"]
+                                + [_g(e, 3) for e in err[:, i]]
+                                + [_g(_rate(ns, err[:, i]), 3)])
+            s += f"### {label}, γ = {gamma:g}, δ = {delta:g}\n\n"
+            s += _table(["method", "mode", "n₁", "n₂", "n₃", "n₄", "rate"], rows)
+            s += f"\n(n = {FEM_STUDY} elements for FEM, {AM_STUDY} modes for assumed modes.)\n\n"
+    return s
+
+
+# -- 3. end load ----------------------------------------------------------------------------
+def _critical_loads():
+    """n_cr: free tip π²/4 (sin of the buckled cantilever), hinged tip (tan x = x)²."""
+    from scipy.optimize import brentq
+    return {"free": np.pi ** 2 / 4,
+            "hinged": brentq(lambda z: np.sin(z) - z * np.cos(z), 4.0, 4.6, xtol=1e-14) ** 2}
+
+
+def section_end_load(c: Context):
+    if not c.roles.get("end_load"):
+        return "## 3. End load\n\nThe beam declares no end load.\n"
+    s = ("## 3. Frequencies vs a dead axial end load n = NL²/EI (compression positive)\n\n"
+         "Exact solution (constant N: wavenumbers δ² = n/2 + √(n²/4 + λ⁴), "
+         "ε² = −n/2 + √(n²/4 + λ⁴)), clamped root, free or hinged tip (`pinned_tip`). λ₁ → 0 "
+         "at buckling; the buckling load is estimated by extrapolating λ₁⁴, linear in n there, "
+         "to zero.\n\n")
+    ncr = _critical_loads()
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
+    rows = []
+    for ax, tip in zip(axs, ("free", "hinged")):
+        m = c.variant("exact", None, end_load=True, centrifugal_stiffening=False,
+                      prescribed_hub=True, pinned_tip=tip == "hinged")
+        p = m.params()
+        EI, rhoA, L = c.scales(m, p)
+        ns = np.concatenate([np.linspace(-10.0, 0.95 * ncr[tip], 50),
+                             ncr[tip] * (1 - np.logspace(-1.3, -3.5, 12))])
+        lam = np.array([m.eigenvalues(K, {c.roles["end_load"]: n * EI / L ** 2}) for n in ns])
+        for i in range(K):
+            ax.plot(ns, lam[:, i], label=f"λ{i + 1}")
+        ax.axvline(ncr[tip], color="k", lw=0.8, ls=":")
+        ax.set(title=f"{tip} tip", xlabel="n = NL²/EI", ylabel="λ")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        near = ns[-2:], lam[-2:, 0] ** 4
+        est = near[0][0] - near[1][0] * (near[0][1] - near[0][0]) / (near[1][1] - near[1][0])
+        slope = (m.eigenvalues(1, {c.roles["end_load"]: 1e-3 * EI / L ** 2})[0] ** 4
+                 - m.eigenvalues(1, {c.roles["end_load"]: -1e-3 * EI / L ** 2})[0] ** 4) / 2e-3
+        rows.append([tip, ncr[tip], est, _g(est / ncr[tip] - 1, 3), lam[0, 0], slope])
+    fig.tight_layout()
+    fig.savefig(c.out / "end_load.png", dpi=110)
+    plt.close(fig)
+    s += "![end load](end_load.png)\n\n"
+    s += _table(["tip", "n_cr (theory)", "n_cr (λ₁⁴ → 0)", "rel. diff", "λ₁ at n = −10",
+                 "dλ₁⁴/dn at n = 0"], rows)
+    return s
+
+
+SECTIONS = [("Rotating cantilever", section_rotating), ("Convergence", section_convergence),
+            ("End load", section_end_load)]
