@@ -398,4 +398,7 @@ def separable(eom: EquationsOfMotion) -> str | None:
             if expr.coeff(d).has(x):
                 return (f"the field equation of {name} has a coefficient varying along x (the "
                         "centrifugal axial force N(x)): no separable solution")
+        if fld.order == 4 and expr.coeff(f0) != 0:
+            return (f"the field equation of {name} has a term in {name} itself (the in-plane "
+                    "softening ρAΩ²w without its axial force): not in the exact basis")
     return None

@@ -251,3 +251,36 @@ def test_zeros_unavailable_with_end_load():
     run = subprocess.run([FLEXSYM, "zeros", "loaded_beam", "--output", "tip_deflection"],
                          capture_output=True, text=True)
     assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1
+
+
+# -- spin-up: stiffened vs first-order kinematics ------------------------------------------
+def test_first_order_kinematics_keeps_softening_drops_axial_force():
+    cfg = load_config("spinup_beam", {"first_order_kinematics": True})
+    system = build_system(cfg)
+    eq = hamilton(system).field_equations["w"]
+    S = system.symbols
+    rhoA, EI, Om, R = S["rho"] * S["A"], S["E"] * S["I"], S["Omega"], S["R"]
+    w = sp.Function("w", real=True)(x, t)
+    theta = sp.Function("theta", real=True)(t)
+    expected = -(EI * sp.diff(w, x, 4) - rhoA * Om ** 2 * w
+                 + rhoA * (sp.diff(w, t, 2) + (R + x) * sp.diff(theta, t, 2)))
+    assert sp.expand(eq - expected) == 0
+
+
+@pytest.mark.slow
+def test_spinup_stiffened_bounded_first_order_diverges():
+    """Kane, Ryan & Banerjee's spin-up (Ω_s = 6 rad/s, T = 15 s, 10 m beam): the stiffened
+    tip deflection stays below its spin-up peak (< 1 m); the first-order model, whose
+    stiffness K − θ̇²M turns negative once θ̇ > ω₁ ≈ 3.8 rad/s, grows beyond 100 m."""
+    from flexsym.runtime.varying import simulate_varying, spinup_profile
+    rate, accel = spinup_profile(6.0, 15.0)
+    t = np.linspace(0.0, 16.0, 321)
+    peaks = []
+    for first in (False, True):
+        m = flexsym.load("spinup_beam", "assumed_modes", 3,
+                         assumptions={"first_order_kinematics": True} if first else None)
+        _, y = simulate_varying(m, t, lambda s: {"Omega": rate(s)}, lambda s: [accel(s)])
+        tip = y[:, m.outputs.index("tip_deflection")]
+        peaks.append((np.abs(tip).max(), np.abs(tip[-20:]).max()))
+    assert peaks[0][0] < 1.0 and peaks[0][1] < 0.1
+    assert peaks[1][1] > 100.0

@@ -58,7 +58,11 @@ class EulerBernoulliBeam(Component):
         "flapwise": (False, "the beam bends out of the plane of rotation (flapwise) instead "
                             "of in it"),
         "end_load": (False, "a dead axial force N at the tip (compression positive)"),
-        "pinned_tip": (False, "the tip is hinged (w(L) = 0, free slope) instead of free")}
+        "pinned_tip": (False, "the tip is hinged (w(L) = 0, free slope) instead of free"),
+        "first_order_kinematics": (False, "with centrifugal_stiffening: drop the axial "
+                                          "foreshortening (no geometric stiffness, softening "
+                                          "kept): the conventional linear model that diverges "
+                                          "in a fast spin-up (Kane, Ryan & Banerjee 1987)")}
     offers = {"position": "y(a, t) at x = a (an output with at = a/L)",
               "deflection": "w(a, t) at x = a (an output with at = a/L)",
               "tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
@@ -110,11 +114,15 @@ class EulerBernoulliBeam(Component):
         else:
             T2, V_dyn, load = rotating_kinetic(rhoA, offset + x, w, theta, spin or 0, flapwise)
             beam.density_T = T2
-            beam.density_V += V_dyn + geometric_stiffness(axial_force(load, 0, L), w)
+            beam.density_V += V_dyn
+            if not assumptions.get("first_order_kinematics"):
+                beam.density_V += geometric_stiffness(axial_force(load, 0, L), w)
         if assumptions.get("end_load"):
             beam.density_V += geometric_stiffness(-sym["end_load"], w)
         system.fields.append(beam)
         system.ports[decl.name] = {"field": beam, "spin": spin, "flapwise": flapwise,
+                                   "foreshortening": not assumptions.get(
+                                       "first_order_kinematics"),
                                    "hub": (theta, offset), "section": (EI, rhoA, L),
                                    "axial": {"rate": decl.params.get("rate"),
                                              "end_load": decl.params.get("end_load"),

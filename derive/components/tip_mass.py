@@ -56,4 +56,5 @@ class TipMass(Component):
             T2 += J * (sp.diff(theta, t) + slope_rate) ** 2 / 2
         beam.point_T["tip"] += T2
         beam.point_V["tip"] += V_dyn
-        beam.density_V += geometric_stiffness(load.subs(x, beam.length), beam.func)
+        if port["foreshortening"]:
+            beam.density_V += geometric_stiffness(load.subs(x, beam.length), beam.func)

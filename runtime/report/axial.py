@@ -5,7 +5,7 @@ For any configuration whose beam declares a steady rate and/or an end load (meta
 rotating cantilever's frequencies vs the dimensionless rate γ = Ω√(ρAL⁴/EI) for hub-radius
 ratios δ = R/L, flapwise and in the plane of rotation, with the FEM / assumed-mode convergence
 study; the frequencies of the end-loaded beam vs n = NL²/EI up to buckling, free and hinged
-tip. Variants are the configuration's own assumptions, generated on demand. Nothing published
+tip; the spin-up response with and without the foreshortening. Variants are the configuration's own assumptions, generated on demand. Nothing published
 is typed in: every number is computed here.
 """
 from __future__ import annotations
@@ -192,5 +192,53 @@ def section_end_load(c: Context):
     return s
 
 
+# -- 4. spin-up ------------------------------------------------------------------------------
+SPINUP_RATE, SPINUP_PERIOD, SPINUP_HORIZON, SPINUP_MODES = 6.0, 15.0, 30.0, 4
+
+
+def section_spinup(c: Context):
+    """Kane, Ryan & Banerjee's spin-up: θ̇ from 0 to Ω_s in T (prescribed θ̈), the beam's
+    stiffness following θ̇(t), with and without the foreshortening (geometric stiffness)."""
+    from ..varying import simulate_varying, spinup_profile
+    if not c.roles.get("rate"):
+        return ""
+    rate_dot, rate_ddot = spinup_profile(SPINUP_RATE, SPINUP_PERIOD)
+    t = np.linspace(0.0, SPINUP_HORIZON, int(20 * SPINUP_HORIZON) + 1)
+    s = ("## 4. Spin-up: tip deflection, stiffened vs first-order model
+
+"
+         f"θ̇(t) = (Ω_s/T)(t − (T/2π) sin(2πt/T)) for t < T, Ω_s after; Ω_s = {SPINUP_RATE:g} "
+         f"rad/s, T = {SPINUP_PERIOD:g} s; the hub angle prescribed (input θ̈), the beam's "
+         f"matrices at Ω = θ̇(t) ({SPINUP_MODES} assumed modes, in-plane, LSODA). "
+         "`first_order_kinematics = true` drops the foreshortening: the softening −ρAθ̇²w is "
+         "left alone, and once θ̇ exceeds the first clamped frequency the deflection "
+         "diverges.\n\n")
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    rows = []
+    for label, first in (("stiffened (second order)", False), ("first-order kinematics", True)):
+        m = c.variant("assumed_modes", SPINUP_MODES, centrifugal_stiffening=True,
+                      prescribed_hub=True, flapwise=False, end_load=False, pinned_tip=False,
+                      first_order_kinematics=first)
+        c.progress(f"  spin-up, {label}")
+        tt, y = simulate_varying(m, t, lambda tau: {c.roles["rate"]: rate_dot(tau)},
+                                 lambda tau: [rate_ddot(tau)])
+        tip = y[:, m.outputs.index("tip_deflection")] if "tip_deflection" in m.outputs \
+            else y[:, m.meta["sign_output"]]
+        shown = np.where(np.abs(tip) < 10 * max(1e-9, np.abs(tip[: len(t) // 3]).max()),
+                         tip, np.nan)
+        ax.plot(tt, shown, label=label)
+        rows.append([label, float(np.abs(tip).max()), float(tip[-1])])
+    ax.set(xlabel="t [s]", ylabel="tip deflection w(L) (rotating frame)",
+           title="Spin-up (curves clipped at 10× their early peak)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(c.out / "spinup.png", dpi=110)
+    plt.close(fig)
+    s += "![spin-up](spinup.png)\n\n"
+    s += _table(["model", "max |w(L)|", f"w(L) at t = {SPINUP_HORIZON:g} s"], rows)
+    return s
+
+
 SECTIONS = [("Rotating cantilever", section_rotating), ("Convergence", section_convergence),
-            ("End load", section_end_load)]
+            ("End load", section_end_load), ("Spin-up", section_spinup)]
