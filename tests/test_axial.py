@@ -284,3 +284,22 @@ def test_spinup_stiffened_bounded_first_order_diverges():
         peaks.append((np.abs(tip).max(), np.abs(tip[-20:]).max()))
     assert peaks[0][0] < 1.0 and peaks[0][1] < 0.1
     assert peaks[1][1] > 100.0
+
+
+# -- configuration contract ----------------------------------------------------------------
+def test_rate_unit_is_shared_by_both_unit_systems():
+    from flexsym.derive.units import canonical_units
+    kinds = {"E": "modulus", "Omega": "angular velocity"}
+    for modulus in ("lbf/in^2", "Pa"):
+        assert canonical_units("s", {"E": modulus, "Omega": "rad/s"}, kinds)["Omega"] == "rad/s"
+
+
+def test_stiffening_without_rate_role_is_a_one_line_config_error():
+    import tomllib
+    from flexsym.derive.config import parse_config
+    from flexsym.runtime.errors import ConfigError
+    text = (Path(__file__).parents[1] / "derive/configs/spinup_beam.toml").read_text()
+    text = text.replace('rate = "Omega"\n', "")
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("Omega "))
+    with pytest.raises(ConfigError, match="parameter role 'rate'"):
+        parse_config(tomllib.loads(text))

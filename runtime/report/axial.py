@@ -204,9 +204,7 @@ def section_spinup(c: Context):
         return ""
     rate_dot, rate_ddot = spinup_profile(SPINUP_RATE, SPINUP_PERIOD)
     t = np.linspace(0.0, SPINUP_HORIZON, int(20 * SPINUP_HORIZON) + 1)
-    s = ("## 4. Spin-up: tip deflection, stiffened vs first-order model
-
-"
+    s = ("## 4. Spin-up: tip deflection, stiffened vs first-order model\n\n"
          f"θ̇(t) = (Ω_s/T)(t − (T/2π) sin(2πt/T)) for t < T, Ω_s after; Ω_s = {SPINUP_RATE:g} "
          f"rad/s, T = {SPINUP_PERIOD:g} s; the hub angle prescribed (input θ̈), the beam's "
          f"matrices at Ω = θ̇(t) ({SPINUP_MODES} assumed modes, in-plane, LSODA). "
@@ -224,19 +222,18 @@ def section_spinup(c: Context):
                                  lambda tau: [rate_ddot(tau)])
         tip = y[:, m.outputs.index("tip_deflection")] if "tip_deflection" in m.outputs \
             else y[:, m.meta["sign_output"]]
-        shown = np.where(np.abs(tip) < 10 * max(1e-9, np.abs(tip[: len(t) // 3]).max()),
-                         tip, np.nan)
-        ax.plot(tt, shown, label=label)
+        ax.plot(tt, tip, label=label)
         rows.append([label, float(np.abs(tip).max()), float(tip[-1])])
-    ax.set(xlabel="t [s]", ylabel="tip deflection w(L) (rotating frame)",
-           title="Spin-up (curves clipped at 10× their early peak)")
+    peak = rows[0][1]
+    ax.set_ylim(-3 * peak, 3 * peak)      # the stiffened response's scale; the other leaves it
+    ax.set(xlabel="t [s]", ylabel="tip deflection w(L) (rotating frame)", title="Spin-up")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(c.out / "spinup.png", dpi=110)
     plt.close(fig)
     s += "![spin-up](spinup.png)\n\n"
-    s += _table(["model", "max |w(L)|", f"w(L) at t = {SPINUP_HORIZON:g} s"], rows)
+    s += _table(["model", "max abs w(L)", f"w(L) at t = {SPINUP_HORIZON:g} s"], rows)
     return s
 
 
