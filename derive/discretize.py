@@ -115,7 +115,8 @@ def point_model(system: System) -> PointModel:
 def _field_matrices(system, fld, shapes, dshape, amplitudes):
     """2T, 2V densities of one field with f = Σ Nₖ aₖ substituted; local vector = (q, a).
 
-    ``shapes[k]``: Nₖ(x); ``dshape(N, n)``: ∂ⁿN/∂xⁿ. Returns (M density, K density)."""
+    ``shapes[k]``: Nₖ(x); ``dshape(N, n)``: ∂ⁿN/∂xⁿ. Returns (M density, K density, second-
+    order K density or None)."""
     nc = len(system.coords)
     qd = [sp.Dummy(f"qd{i}") for i in range(nc)]
     qq = [sp.Dummy(f"q{i}") for i in range(nc)]
@@ -141,7 +142,10 @@ def _field_matrices(system, fld, shapes, dshape, amplitudes):
 
     T2 = sp.expand(2 * subst(fld.density_T))
     V2 = sp.expand(2 * subst(fld.density_V))
-    return quadratic_form(T2, qd + ad), quadratic_form(V2, qq + aa)
+    K2 = None
+    if fld.density_V2 != 0:
+        K2 = quadratic_form(sp.expand(2 * subst(fld.density_V2)), qq + aa)
+    return quadratic_form(T2, qd + ad), quadratic_form(V2, qq + aa), K2
 
 
 # -- assumed modes ------------------------------------------------------------------------------
@@ -181,7 +185,7 @@ def assumed_modes(system: System, points: PointModel, n: int, quadrature: int = 
             raise ValueError("assumed modes: derivatives above the second in an energy")
         return psi[i][k] / L ** (k - 1)
 
-    Md, Kd = _field_matrices(system, beam, shapes, dshape, n)
+    Md, Kd, Kd2 = _field_matrices(system, beam, shapes, dshape, n)
     nodes, weights = gauss_legendre(quadrature)
     table = {psi[i][k]: cantilever_mode(roots[i], nodes, k) for i in range(n) for k in range(3)}
     funcs = set(table)
@@ -219,6 +223,8 @@ def assumed_modes(system: System, points: PointModel, n: int, quadrature: int = 
     beam_M = Md.applyfunc(integrate)
     M = beam_M + S.T * points.mass * S
     K = Kd.applyfunc(integrate) + S.T * points.stiffness * S
+    if Kd2 is not None:
+        K = K + Kd2.applyfunc(integrate)
     return RitzModel(M, K, S.T * points.inputs.T, points.outputs * S, beam_M, roots)
 
 
@@ -234,12 +240,15 @@ def finite_elements(system: System) -> dict:
         def dshape(N, k):
             return sp.diff(N, zeta, k) / h ** k
 
-        Md, Kd = _field_matrices(system, fld, shapes, dshape, n_amp)
+        Md, Kd, Kd2 = _field_matrices(system, fld, shapes, dshape, n_amp)
 
         def integrate(expr):
             return sp.factor_terms(sp.expand(h * _integrate_01(expr.subs(x, x_e + h * zeta))))
 
-        out[fld.name] = (Md.applyfunc(integrate), Kd.applyfunc(integrate))
+        Ke = Kd.applyfunc(integrate)
+        if Kd2 is not None:
+            Ke = Ke + Kd2.applyfunc(integrate)
+        out[fld.name] = (Md.applyfunc(integrate), Ke)
     return out
 
 

@@ -105,7 +105,7 @@ def _coordinate_equation(system: System, i: int, q) -> sp.Expr:
     E = sp.Integer(0)
     for fld in system.fields:
         jet = _Jet(fld.func, system.coords)
-        ell = fld.density_T - fld.density_V
+        ell = fld.density_T - fld.density_V - fld.density_V2
         integrand = jet.partial(ell, f"q{i}") - sp.diff(jet.partial(ell, f"qd{i}"), t)
         integrand = sp.expand(integrand)
         if integrand != 0:
@@ -128,7 +128,7 @@ def hamilton(system: System) -> EquationsOfMotion:
     for fld in system.fields:
         f = fld.func
         jet = _Jet(f, system.coords)
-        ell = fld.density_T - fld.density_V
+        ell = fld.density_T - fld.density_V - fld.density_V2
         D = sp.diff
         dl_f, dl_ft, dl_fx = (jet.partial(ell, k) for k in ("f", "f_t", "f_x"))
         dl_fxt, dl_fxx = jet.partial(ell, "f_xt"), jet.partial(ell, "f_xx")

@@ -48,6 +48,9 @@ class Field:
     component: str
     density_T: sp.Expr = sp.Integer(0)
     density_V: sp.Expr = sp.Integer(0)
+    # second-order (axial-force) potential: part of V, kept apart so that the Ritz matrices of
+    # a model without it are printed exactly as before (K = K₁ + K₂, each integrated alone)
+    density_V2: sp.Expr = sp.Integer(0)
     point_T: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
                                                        "tip": sp.Integer(0)})
     point_V: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),

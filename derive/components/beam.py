@@ -113,12 +113,17 @@ class EulerBernoulliBeam(Component):
             beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
         else:
             T2, V_dyn, load = rotating_kinetic(rhoA, offset + x, w, theta, spin or 0, flapwise)
+            if not flapwise:     # T₂ is the first-order model's ½ρAẏ²: keep its printed form
+                linear = rhoA * beam.absolute_velocity() ** 2 / 2
+                if sp.expand(T2 - linear) != 0:
+                    raise ValueError("rotating-frame kinetic energy differs from ½ρAẏ²")
+                T2 = linear
             beam.density_T = T2
-            beam.density_V += V_dyn
+            beam.density_V2 += V_dyn
             if not assumptions.get("first_order_kinematics"):
-                beam.density_V += geometric_stiffness(axial_force(load, 0, L), w)
+                beam.density_V2 += geometric_stiffness(axial_force(load, 0, L), w)
         if assumptions.get("end_load"):
-            beam.density_V += geometric_stiffness(-sym["end_load"], w)
+            beam.density_V2 += geometric_stiffness(-sym["end_load"], w)
         system.fields.append(beam)
         system.ports[decl.name] = {"field": beam, "spin": spin, "flapwise": flapwise,
                                    "foreshortening": not assumptions.get(

@@ -57,4 +57,4 @@ class TipMass(Component):
         beam.point_T["tip"] += T2
         beam.point_V["tip"] += V_dyn
         if port["foreshortening"]:
-            beam.density_V += geometric_stiffness(load.subs(x, beam.length), beam.func)
+            beam.density_V2 += geometric_stiffness(load.subs(x, beam.length), beam.func)
