@@ -25,7 +25,8 @@ demo: $(STAMP)
 	mkdir -p report
 	$(BIN)/flexsym report hub_beam --out report/hub_beam
 	$(BIN)/flexsym report rotor_shaft_hub_beam --out report/rotor_shaft_hub_beam
-	@echo "reports written to report/hub_beam/ and report/rotor_shaft_hub_beam/"
+	$(BIN)/flexsym report spinup_beam --out report/spinup_beam
+	@echo "reports written to report/hub_beam/, report/rotor_shaft_hub_beam/ and report/spinup_beam/"
 
 # Cortex-M4F cross compiler used by tests/test_export_c.py (Debian/Ubuntu, needs root)
 arm-toolchain:

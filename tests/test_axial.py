@@ -303,3 +303,15 @@ def test_stiffening_without_rate_role_is_a_one_line_config_error():
     text = "\n".join(line for line in text.splitlines() if not line.startswith("Omega "))
     with pytest.raises(ConfigError, match="parameter role 'rate'"):
         parse_config(tomllib.loads(text))
+
+
+@pytest.mark.slow
+def test_axial_report_family(tmp_path):
+    from flexsym.runtime.report import write_report
+    path = write_report("spinup_beam", tmp_path, progress=lambda *a: None)
+    text = path.read_text()
+    for title in ("Rotating cantilever", "Convergence", "end load", "Spin-up"):
+        assert title in text
+    assert "FAILED" not in text
+    for png in ("rotating_frequencies.png", "end_load.png", "spinup.png"):
+        assert (tmp_path / png).stat().st_size > 10_000
