@@ -112,16 +112,7 @@ class EulerBernoulliBeam(Component):
         if spin is None and not flapwise:
             beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
         else:
-            T2, V_dyn, load = rotating_kinetic(rhoA, offset + x, w, theta, spin or 0, flapwise)
-            if not flapwise:     # T₂ is the first-order model's ½ρAẏ²: keep its printed form
-                linear = rhoA * beam.absolute_velocity() ** 2 / 2
-                if sp.expand(T2 - linear) != 0:
-                    raise ValueError("rotating-frame kinetic energy differs from ½ρAẏ²")
-                T2 = linear
-            beam.density_T = T2
-            beam.density_V2 += V_dyn
-            if not assumptions.get("first_order_kinematics"):
-                beam.density_V2 += geometric_stiffness(axial_force(load, 0, L), w)
+            cls._rotating_frame(beam, (theta, offset), rhoA, spin, flapwise, assumptions)
         if assumptions.get("end_load"):
             beam.density_V2 += geometric_stiffness(-sym["end_load"], w)
         system.fields.append(beam)
@@ -132,6 +123,24 @@ class EulerBernoulliBeam(Component):
                                    "axial": {"rate": decl.params.get("rate"),
                                              "end_load": decl.params.get("end_load"),
                                              "radius": str(offset) if offset != 0 else None}}
+
+    @classmethod
+    def _rotating_frame(cls, beam, hub, rhoA, spin, flapwise, assumptions):
+        """T, V of the beam in a frame turning at Ω + θ̇ (:func:`derive.axial.rotating_kinetic`):
+        the velocity-quadratic T₂, the dynamic potential (in-plane softening) and, unless
+        ``first_order_kinematics``, the geometric stiffness of the centrifugal force N(x)."""
+        w, L = beam.func, beam.length
+        theta, offset = hub
+        T2, V_dyn, load = rotating_kinetic(rhoA, offset + x, w, theta, spin or 0, flapwise)
+        if not flapwise:     # T₂ is the first-order model's ½ρAẏ²: keep its printed form
+            linear = rhoA * beam.absolute_velocity() ** 2 / 2
+            if sp.expand(T2 - linear) != 0:
+                raise ValueError("rotating-frame kinetic energy differs from ½ρAẏ²")
+            T2 = linear
+        beam.density_T = T2
+        beam.density_V2 += V_dyn
+        if not assumptions.get("first_order_kinematics"):
+            beam.density_V2 += geometric_stiffness(axial_force(load, 0, L), w)
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
