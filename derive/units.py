@@ -18,11 +18,13 @@ SYSTEMS = {
     "SI": {"length": "m", "modulus": "Pa", "density": "kg/m^3", "inertia": "kg*m^2",
            "mass": "kg", "area": "m^2", "second moment": "m^4", "stiffness": "N*m/rad",
            "translational stiffness": "N/m", "angular velocity": "rad/s", "force": "N",
+           "acceleration": "m/s^2",
            "dimensionless": ""},
     "US": {"length": "in", "modulus": "lbf/in^2", "density": "lbf*s^2/in^4",
            "inertia": "lbf*in*s^2", "mass": "lbf*s^2/in", "area": "in^2",
            "second moment": "in^4", "stiffness": "lbf*in/rad",
            "translational stiffness": "lbf/in", "angular velocity": "rad/s", "force": "lbf",
+           "acceleration": "in/s^2",
            "dimensionless": ""},
 }
 SYSTEM_NAMES = {"SI": "SI (m, kg, s)", "US": "US customary (in, lbf, s)"}

@@ -315,3 +315,41 @@ def test_axial_report_family(tmp_path):
     assert "FAILED" not in text
     for png in ("rotating_frequencies.png", "end_load.png", "spinup.png"):
         assert (tmp_path / png).stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_cli_contract_hub_beam_rotating_clamped_beam():
+    """The issue's command: in-plane frequencies (rad/s) of hub_beam's beam clamped to a hub
+    turning at Ω = 20 rad/s (R = 5.625 in), against the oracle; flapwise by --assume."""
+    import json
+    E, rho, d, L, R = 3.0e7, 0.000725, 0.25, 36.0, 5.625
+    s = np.sqrt(E * np.pi * d ** 4 / 64 / (rho * np.pi * d ** 2 / 4 * L ** 4))
+    for flap in ("false", "true"):
+        run = subprocess.run([FLEXSYM, "eig", "hub_beam", "--assume",
+                              "centrifugal_stiffening=true", "--assume", "prescribed_hub=true",
+                              "--assume", f"flapwise={flap}", "--param", "Omega=20",
+                              "--method", "assumed_modes", "-k", "3", "--json"],
+                             capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        omega = np.array(json.loads(run.stdout)["omega"])
+        ref = [root_near(w / s, gamma=20 / s, delta=R / L, inplane=flap == "false") * s
+               for w in omega]
+        assert np.allclose(omega, ref, rtol=2e-4)
+
+
+@pytest.mark.slow
+def test_standing_column_buckles_under_its_own_weight():
+    """Greenhill: a cantilever standing on its clamped root (g < 0, root to tip) buckles at
+    ρA|g|L³/EI = 7.837 (root of J₋₁/₃(2/3 √(q L³/EI)) = 0); FEM 60, the clamped beam's DOFs."""
+    import scipy.linalg as sla
+    from scipy.optimize import brentq
+    from scipy.special import jv
+    q_cr = (1.5 * brentq(lambda z: jv(-1 / 3, z), 1.0, 2.5)) ** 2
+    model = flexsym.load("loaded_beam", "fem", 60, assumptions={"gravity": True,
+                                                                  "end_load": False})
+    first = []
+    for q in (0.999 * q_cr, 1.001 * q_cr):
+        M, K = model.ritz(model.params({"g": -q}))[:2]
+        first.append(sla.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)[0])
+    assert first[0] > 0 > first[1]
+    assert q_cr == pytest.approx(7.837, abs=1e-3)

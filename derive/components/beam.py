@@ -34,7 +34,10 @@ class EulerBernoulliBeam(Component):
     - ``end_load``: a dead axial force N at the tip (role ``end_load``, compression positive):
       V gains −½ ∫ N w'² dx, EI w'''' + N w'' + ρA ẅ = 0, EI w'''(L) = −N w'(L);
     - ``pinned_tip``: a hinge at the tip, w(L) = 0 and w''(L) = 0 (with an end load the
-      clamped–hinged column, buckling at NL²/EI = 20.19)."""
+      clamped–hinged column, buckling at NL²/EI = 20.19);
+    - ``gravity``: g along the axis (role ``gravity``, root → tip positive): the weight's axial
+      force N(x) = ρAg(L − x) (+ M g of a tip mass) in ½ ∫ N w'² dx; a standing cantilever
+      (g < 0) buckles under its own weight at ρA|g|L³/EI = 7.837 (Greenhill)."""
     type_name = "euler_bernoulli_beam"
     stage = 20
     roles = {"modulus": ParameterSpec("modulus", doc="Young's modulus E"),
@@ -46,7 +49,10 @@ class EulerBernoulliBeam(Component):
              "rate": ParameterSpec("angular velocity", "nonnegative",
                                    doc="steady hub rate Ω (centrifugal stiffening)"),
              "end_load": ParameterSpec("force", "real",
-                                       doc="axial tip force N, compression positive")}
+                                       doc="axial tip force N, compression positive"),
+             "gravity": ParameterSpec("acceleration", "real",
+                                      doc="gravity along the beam axis, root to tip (positive: "
+                                          "the beam hangs, in tension)")}
     options = {"section": ("round", ("round", "general"))}
     assumptions = {
         "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
@@ -58,6 +64,9 @@ class EulerBernoulliBeam(Component):
         "flapwise": (False, "the beam bends out of the plane of rotation (flapwise) instead "
                             "of in it"),
         "end_load": (False, "a dead axial force N at the tip (compression positive)"),
+        "gravity": (False, "gravity g along the beam axis (root to tip positive): its axial "
+                           "force N(x) = rho*A*g*(L - x) (+ M_tip*g) stiffens (g > 0) or softens "
+                           "the beam; the transverse component (sag) is not modelled"),
         "pinned_tip": (False, "the tip is hinged (w(L) = 0, free slope) instead of free"),
         "first_order_kinematics": (False, "with centrifugal_stiffening: drop the axial "
                                           "foreshortening (no geometric stiffness, softening "
@@ -81,7 +90,8 @@ class EulerBernoulliBeam(Component):
         if assumptions.get("rigid_beam"):
             return roles
         return (roles + ["rate"] * bool(assumptions.get("centrifugal_stiffening"))
-                + ["end_load"] * bool(assumptions.get("end_load")))
+                + ["end_load"] * bool(assumptions.get("end_load"))
+                + ["gravity"] * bool(assumptions.get("gravity")))
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
@@ -115,8 +125,12 @@ class EulerBernoulliBeam(Component):
             cls._rotating_frame(beam, (theta, offset), rhoA, spin, flapwise, assumptions)
         if assumptions.get("end_load"):
             beam.density_V2 += geometric_stiffness(-sym["end_load"], w)
+        gravity = sym["gravity"] if assumptions.get("gravity") else None
+        if gravity is not None:      # axial weight ρA g on the foreshortening
+            beam.density_V2 += geometric_stiffness(axial_force(rhoA * gravity, 0, L), w)
         system.fields.append(beam)
         system.ports[decl.name] = {"field": beam, "spin": spin, "flapwise": flapwise,
+                                   "gravity": gravity,
                                    "foreshortening": not assumptions.get(
                                        "first_order_kinematics"),
                                    "hub": (theta, offset), "section": (EI, rhoA, L),

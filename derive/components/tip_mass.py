@@ -30,6 +30,8 @@ class TipMass(Component):
         if beams:
             port = beams[0]
             beam = port["field"]
+            if port.get("gravity") is not None:     # its weight pulls on the beam's tip
+                beam.density_V2 += geometric_stiffness(M * port["gravity"], beam.func)
             if port.get("spin") is not None or port.get("flapwise"):
                 cls._on_rotating_beam(beam, port, M, J)
                 return
