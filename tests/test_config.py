@@ -18,7 +18,9 @@ from flexsym.runtime.cli import main
     (["eig", "hub_beam", "--param", "d=__import__('os')"], "not a number"),
     (["eig", "hub_beam", "--set", "nope"], "unknown parameter set"),
     (["eig", "no_such_config"], "unknown configuration"),
-    (["eig", "hub_beam", "--assume", "gravity=true"], "unknown assumption"),
+    (["eig", "hub_beam", "--assume", "levitation=true"], "unknown assumption"),
+    # an assumption of the beam whose parameter role hub_beam does not name
+    (["eig", "hub_beam", "--assume", "gravity=true"], "parameter role 'gravity'"),
     (["eig", "hub_beam", "--method", "magic"], "invalid choice"),
     (["eig", "hub_beam", "--assume", "tip_mass=true", "--param", "M_tip=-2"], "must be >= 0"),
 ])
