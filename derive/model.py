@@ -87,6 +87,10 @@ def _derive(cfg: Configuration) -> Derivation:
     if system.fields:
         eom = hamilton(system)
         why_not = separable(eom)
+        if why_not is None and _loaded_free_body(system, eom):
+            why_not = ("an end load on a beam of a free body: the boundary determinant is "
+                       "rounding noise near the rigid mode (spurious roots at λ ≈ 1e-4); "
+                       "prescribe the body's motion, or use fem / assumed_modes")
         if why_not is None:
             ex = derive_exact(eom)
             ex_c = None
@@ -211,6 +215,22 @@ def _rigid_mode(system, ex):
         raise ValueError("a prescribed coordinate must be the only rigid coordinate")
     return sp.Integer(1), [sp.Integer(int(i.prescribes is not None))
                            for i in system.inputs.values()]
+
+
+def _loaded_free_body(system, eom) -> bool:
+    """An axially loaded beam (a constant w'' term) together with a free rigid coordinate."""
+    from .components import x
+    from .exact import _axial_coefficient
+    free_rigid = [q for q in system.free_coords()
+                  if system.rigid_rate[q] and q not in system.prescribed]
+    if not free_rigid:
+        return False
+    for fld in system.fields:
+        feq = eom.field_equations[fld.name]
+        top = sp.diff(fld.func, x, fld.order)
+        if fld.order == 4 and _axial_coefficient(feq, fld.func, feq.coeff(top), fld.length) != 0:
+            return True
+    return False
 
 
 def _axial_scales(system, P):

@@ -353,3 +353,12 @@ def test_standing_column_buckles_under_its_own_weight():
         first.append(sla.eigh(K[1:, 1:], M[1:, 1:], eigvals_only=True)[0])
     assert first[0] > 0 > first[1]
     assert q_cr == pytest.approx(7.837, abs=1e-3)
+
+
+def test_end_load_on_a_free_body_declines_the_exact_method():
+    """With a free hub the loaded boundary determinant is noise near the rigid mode (spurious
+    roots at λ ≈ 1e-4): exact is declared unavailable there, kept with the hub prescribed."""
+    from flexsym.derive.model import _loaded_free_body
+    for prescribed, expected in ((False, True), (True, False)):
+        system = build_system(load_config("loaded_beam", {"prescribed_hub": prescribed}))
+        assert _loaded_free_body(system, hamilton(system)) is expected
