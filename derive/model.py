@@ -17,7 +17,7 @@ from .components import build_system
 from .config import Configuration
 from .discretize import (assumed_modes, assumed_modes_apply, fem_layout, finite_elements, h,
                          point_model, x_e)
-from .exact import derive_exact, lam, rigid_values, xi
+from .exact import _reference_frequency, derive_exact, lam, rigid_values, separable, xi
 from .metadata import metadata
 from .variational import hamilton
 
@@ -85,16 +85,34 @@ def _derive(cfg: Configuration) -> Derivation:
         "(2T, 2V Hessians), G (δW = u·G δp), C (y = C p).", [P],
         [("M", points.mass), ("K", points.stiffness), ("G", points.inputs),
          ("C", points.outputs)])]
-    methods = {}
+    methods, unavailable = {}, {}
     eom = ex = am = None
     n_am = int(cfg.method_option("assumed_modes", "max_modes", 12))
     if system.fields:
         eom = hamilton(system)
-        ex = derive_exact(eom)
-        ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
-        functions += _exact_functions(system, ex, ex_c, P)
-        methods["exact"] = {"n": 0}
-        methods["system_modes"] = {"n": int(cfg.method_option("system_modes", "modes", 4))}
+        why_not = separable(eom)
+        if why_not is None and _loaded_free_body(system, eom):
+            why_not = ("an end load on a beam of a free body: the boundary determinant is "
+                       "rounding noise near the rigid mode (spurious roots at λ ≈ 1e-4); "
+                       "prescribe the body's motion, or use fem / assumed_modes")
+        if why_not is None:
+            ex = derive_exact(eom)
+            ex_c = None
+            if ex.waves:   # δ(λ), ε(λ) of an axial load: no closed-form complex parts
+                unavailable["zeros"] = ("the axially loaded beam's wavenumbers √(n/2 ± "
+                                        "√(n²/4 + λ⁴)) have no real/imaginary split here")
+            else:
+                ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
+            functions += _exact_functions(system, ex, ex_c, P)
+            methods["exact"] = {"n": 0}
+            methods["system_modes"] = {"n": int(cfg.method_option("system_modes", "modes", 4))}
+        else:
+            unavailable.update(exact=why_not, system_modes=why_not)
+            lam_c = sp.Symbol("λc")
+            omega2 = -_reference_frequency(eom)[1].subs(lam, lam_c)
+            functions.append(FunctionSpec("frequency", "ω²(λ) from the reference field equation.",
+                                          [("lam", [lam_c]), P],
+                                          [("omega2", sp.Matrix([omega2]))]))
         for fname, (Me, Ke) in finite_elements(system).items():
             functions.append(FunctionSpec(
                 f"fem_{fname}", f"Element of field {fname} on [x_e, x_e + h]: Me, Ke on "
@@ -117,13 +135,18 @@ def _derive(cfg: Configuration) -> Derivation:
         functions.append(_electrical_function(system, P))
     if cfg.scaling is not None:
         functions += _scaling_functions(cfg, names)
+    axial = _axial_scales(system, P)
+    if axial is not None:
+        functions.append(axial[0])
     layout = fem_layout(system, names)
     layout["prescribed"] = [{"coordinate": system.coords.index(q),
                              "input": list(system.inputs).index(name)}
                             for q, name in system.prescribed.items()]
-    meta = metadata(cfg, system, names, ex, methods, layout,
-                    unavailable={"assumed_modes": assumed_modes_apply(system)} if am is None
-                    else {})
+    if am is None:
+        unavailable["assumed_modes"] = assumed_modes_apply(system)
+    meta = metadata(cfg, system, names, ex, methods, layout, unavailable=unavailable)
+    if axial is not None:
+        meta["axial"] = axial[1]
     return Derivation(cfg, names, psyms, system, eom, ex, am, points, functions, meta)
 
 
@@ -133,10 +156,6 @@ def _exact_functions(system, ex, ex_c, P):
     a, b = sp.symbols("λr λi", real=True)
     C = _stack(ex.outputs, n)
     G = _stack(ex.input_rows, n)
-    C_c = _stack(ex_c.outputs, n)
-    Mr, Mi = _complex_parts(ex_c.matrix, a, b)
-    br, bi = _complex_parts(ex_c.rhs, a, b)
-    Cr, Ci = _complex_parts(C_c, a, b)
     z = sp.symbols(f"z0:{n}")
     zmap = {sp.Symbol(u): zz for u, zz in zip(ex.unknowns, z)}
     kin_d = ex.kinetic_density.subs(zmap)
@@ -152,17 +171,21 @@ def _exact_functions(system, ex, ex_c, P):
                      [L, P], [("M", ex.matrix.subs(sub)), ("B", ex.rhs.subs(sub)),
                               ("C", C.subs(sub)), ("G", G.subs(sub)),
                               ("rates", rates.subs(sub))],
-                     [("dM", "M", "lam")]),
-        FunctionSpec("characteristic_complex",
-                     "Re/Im of M, B, C at complex λ = lam_re + i lam_im (exponential basis, "
-                     "bounded in the first quadrant), and ∂/∂lam_re.",
-                     [("lam_re", [a]), ("lam_im", [b]), P],
-                     [("M_re", Mr), ("M_im", Mi), ("B_re", br), ("B_im", bi),
-                      ("C_re", Cr), ("C_im", Ci)],
-                     [("dM_re", "M_re", "lam_re"), ("dM_im", "M_im", "lam_re"),
-                      ("dC_re", "C_re", "lam_re"), ("dC_im", "C_im", "lam_re"),
-                      ("dB_re", "B_re", "lam_re"), ("dB_im", "B_im", "lam_re")]),
-    ]
+                     [("dM", "M", "lam")])]
+    if ex_c is not None:
+        C_c = _stack(ex_c.outputs, n)
+        Mr, Mi = _complex_parts(ex_c.matrix, a, b)
+        br, bi = _complex_parts(ex_c.rhs, a, b)
+        Cr, Ci = _complex_parts(C_c, a, b)
+        out.append(FunctionSpec(
+            "characteristic_complex",
+            "Re/Im of M, B, C at complex λ = lam_re + i lam_im (exponential basis, "
+            "bounded in the first quadrant), and ∂/∂lam_re.",
+            [("lam_re", [a]), ("lam_im", [b]), P],
+            [("M_re", Mr), ("M_im", Mi), ("B_re", br), ("B_im", bi), ("C_re", Cr), ("C_im", Ci)],
+            [("dM_re", "M_re", "lam_re"), ("dM_im", "M_im", "lam_re"),
+             ("dC_re", "C_re", "lam_re"), ("dC_im", "C_im", "lam_re"),
+             ("dB_re", "B_re", "lam_re"), ("dB_im", "B_im", "lam_re")]))
     for name, sol in ex.fields.items():
         out.append(FunctionSpec(
             f"mode_basis_{name}", f"Rows F, F', ... (d/dx) of the basis of field {name} at "
@@ -219,6 +242,36 @@ def _electrical_function(system, P):
         [P], [("Le", sp.diag(*[fo.inductance for fo in fos])),
               ("Re", sp.diag(*[fo.resistance for fo in fos])), ("Kb", Kb), ("Ge", Ge),
               ("Kt", Kt)])
+
+
+def _loaded_free_body(system, eom) -> bool:
+    """An axially loaded beam (a constant w'' term) together with a free rigid coordinate."""
+    from .components import x
+    from .exact import _axial_coefficient
+    free_rigid = [q for q in system.free_coords()
+                  if system.rigid_rate[q] and q not in system.prescribed]
+    if not free_rigid:
+        return False
+    for fld in system.fields:
+        feq = eom.field_equations[fld.name]
+        top = sp.diff(fld.func, x, fld.order)
+        if fld.order == 4 and _axial_coefficient(feq, fld.func, feq.coeff(top), fld.length) != 0:
+            return True
+    return False
+
+
+def _axial_scales(system, P):
+    """For a beam that declares a steady rate or an end load: the function giving EI, ρA, L
+    (so that γ = Ω√(ρAL⁴/EI), n = NL²/EI, δ = R/L can be set by any consumer) and the names
+    of the parameters in those roles (None where the configuration has none)."""
+    port = next((p for p in system.ports.values() if "axial" in p), None)
+    if port is None or not (port["axial"]["rate"] or port["axial"]["end_load"]):
+        return None
+    EI, rhoA, L = port["section"]
+    spec = FunctionSpec("axial_scales", "EI, ρA and L of the beam (γ = Ω√(ρAL⁴/EI), "
+                        "n = NL²/EI, δ = R/L).", [P],
+                        [("scales", sp.Matrix([EI, rhoA, L]))])
+    return spec, dict(sorted(port["axial"].items()))
 
 
 def _scaling_functions(cfg, names):

@@ -105,7 +105,7 @@ def _coordinate_equation(system: System, i: int, q) -> sp.Expr:
     E = sp.Integer(0)
     for fld in system.fields:
         jet = _Jet(fld.func, system.coords)
-        ell = fld.density_T - fld.density_V
+        ell = fld.density_T - fld.density_V - fld.density_V2
         integrand = jet.partial(ell, f"q{i}") - sp.diff(jet.partial(ell, f"qd{i}"), t)
         integrand = sp.expand(integrand)
         if integrand != 0:
@@ -128,7 +128,7 @@ def hamilton(system: System) -> EquationsOfMotion:
     for fld in system.fields:
         f = fld.func
         jet = _Jet(f, system.coords)
-        ell = fld.density_T - fld.density_V
+        ell = fld.density_T - fld.density_V - fld.density_V2
         D = sp.diff
         dl_f, dl_ft, dl_fx = (jet.partial(ell, k) for k in ("f", "f_t", "f_x"))
         dl_fxt, dl_fxx = jet.partial(ell, "f_xt"), jet.partial(ell, "f_xx")
@@ -148,10 +148,15 @@ def hamilton(system: System) -> EquationsOfMotion:
                 bcs.append(BoundaryCondition(name, end, "geometric", name + "_x",
                                              boundary_function(1, name)(end, t)))
                 continue
+            if which == "tip" and fld.pinned_tip:     # hinge: δf(L) = 0, moment natural
+                bcs.append(BoundaryCondition(name, end, "geometric", name,
+                                             boundary_function(0, name)(end, t)))
             if fld.order == 4:
                 bcs.append(BoundaryCondition(
                     name, end, "natural", name + "_x",
                     sp.expand(at_end(sign * P_fx + pfx, f, end) + forces.get(fld.at(which, 1), 0))))
+            if which == "tip" and fld.pinned_tip:
+                continue
             expr = sp.expand(at_end(sign * P_f + pf, f, end) + forces.get(fld.at(which, 0), 0))
             for q, (g, gend) in system.identified.items():
                 if g is fld and gend == which:

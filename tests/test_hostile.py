@@ -304,7 +304,8 @@ def test_unit_table_is_coherent():
                    "[current]": ureg.A},
             "US": {"[length]": ureg.inch, "[mass]": ureg.lbf * ureg.s ** 2 / ureg.inch,
                    "[time]": ureg.s, "[current]": ureg.A}}
-    assert NEUTRAL_KINDS == {"resistance", "inductance", "voltage", "back-emf constant"}
+    assert NEUTRAL_KINDS == {"resistance", "inductance", "voltage", "back-emf constant",
+                             "angular velocity"}
     for system, table in SYSTEMS.items():
         for kind, unit in table.items():
             units_of = base["SI" if kind in NEUTRAL_KINDS else system]

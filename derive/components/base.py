@@ -48,11 +48,15 @@ class Field:
     component: str
     density_T: sp.Expr = sp.Integer(0)
     density_V: sp.Expr = sp.Integer(0)
+    # second-order (axial-force) potential: part of V, kept apart so that the Ritz matrices of
+    # a model without it are printed exactly as before (K = K₁ + K₂, each integrated alone)
+    density_V2: sp.Expr = sp.Integer(0)
     point_T: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
                                                        "tip": sp.Integer(0)})
     point_V: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
                                                        "tip": sp.Integer(0)})
     clamped_root: bool = False
+    pinned_tip: bool = False      # f(L) = 0 (a hinge), f_x(L) free
     frame: tuple = None           # (coordinate q, offset R): y = (R + x) q + w
     rigid_value: int = 0          # f in the rigid-body mode at unit rate (0: rides its frame)
 

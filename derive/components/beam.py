@@ -1,6 +1,8 @@
-"""Uniform Euler–Bernoulli beam clamped to the rim of a rotating hub (seeds 000, 001)."""
+"""Uniform Euler–Bernoulli beam clamped to the rim of a rotating hub (seeds 000, 001), with
+the second-order (axial-force) effects of :mod:`derive.axial` as assumptions."""
 import sympy as sp
 
+from ..axial import axial_force, geometric_stiffness, rotating_kinetic
 from .base import Component, Field, Input, Output, ParameterSpec, t, x
 
 
@@ -18,7 +20,24 @@ class EulerBernoulliBeam(Component):
         T = ½ ∫₀ᴸ ρA ẏ² dx,   V = ½ ∫₀ᴸ EI w''² dx,   w(0) = w'(0) = 0 (clamped).
 
     ``rigid_beam``: w ≡ 0, the beam adds ½ ∫ρA((R + x)θ̇)² dx to the hub (seed 001 eq. 14);
-    ``lumped_beam``: replaced by its rigid-link components (Sheth & Craig's lumped model)."""
+    ``lumped_beam``: replaced by its rigid-link components (Sheth & Craig's lumped model).
+
+    Second-order theory (:mod:`derive.axial`), any combination:
+
+    - ``centrifugal_stiffening``: the hub turns steadily at Ω (parameter role ``rate``) and θ
+      is the small motion about that rotation; T is the second-order kinetic energy in the
+      rotating frame, so V gains ½ ∫ N(x) w'² dx with N(x) = ρAΩ² ∫ₓᴸ (R + s) ds (+ the tip
+      body's M Ω² (R + L)) and, bending in the plane of rotation, −½ ∫ ρAΩ² w² dx:
+      EI w'''' − (N w')' − ρAΩ² w + ρA ÿ = 0 (in-plane; flapwise without −ρAΩ² w);
+    - ``flapwise``: the beam bends out of the plane of rotation: y = w (the hub angle does not
+      move it), T = ½ ∫ ρA (ẇ² + (R + x)² θ̇²) dx;
+    - ``end_load``: a dead axial force N at the tip (role ``end_load``, compression positive):
+      V gains −½ ∫ N w'² dx, EI w'''' + N w'' + ρA ẅ = 0, EI w'''(L) = −N w'(L);
+    - ``pinned_tip``: a hinge at the tip, w(L) = 0 and w''(L) = 0 (with an end load the
+      clamped–hinged column, buckling at NL²/EI = 20.19);
+    - ``gravity``: g along the axis (role ``gravity``, root → tip positive): the weight's axial
+      force N(x) = ρAg(L − x) (+ M g of a tip mass) in ½ ∫ N w'² dx; a standing cantilever
+      (g < 0) buckles under its own weight at ρA|g|L³/EI = 7.837 (Greenhill)."""
     type_name = "euler_bernoulli_beam"
     stage = 20
     roles = {"modulus": ParameterSpec("modulus", doc="Young's modulus E"),
@@ -26,12 +45,33 @@ class EulerBernoulliBeam(Component):
              "diameter": ParameterSpec("length", doc="round section diameter d"),
              "area": ParameterSpec("area", doc="section area A (general section)"),
              "second_moment": ParameterSpec("second moment", doc="area moment I (general)"),
-             "length": ParameterSpec("length", doc="beam length L")}
+             "length": ParameterSpec("length", doc="beam length L"),
+             "rate": ParameterSpec("angular velocity", "nonnegative",
+                                   doc="steady hub rate Ω (centrifugal stiffening)"),
+             "end_load": ParameterSpec("force", "real",
+                                       doc="axial tip force N, compression positive"),
+             "gravity": ParameterSpec("acceleration", "real",
+                                      doc="gravity along the beam axis, root to tip (positive: "
+                                          "the beam hangs, in tension)")}
     options = {"section": ("round", ("round", "general"))}
     assumptions = {
         "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
         "lumped_beam": (False, "the beam is a chain of rigid links joined by torsion springs "
-                               "(the rigid_link components; Sheth & Craig's lumped model)")}
+                               "(the rigid_link components; Sheth & Craig's lumped model)"),
+        "centrifugal_stiffening": (False, "the hub turns steadily at the rate Omega: the "
+                                          "centrifugal axial force stiffens the beam (and, in "
+                                          "the plane of rotation, softens it by rho*A*Omega^2)"),
+        "flapwise": (False, "the beam bends out of the plane of rotation (flapwise) instead "
+                            "of in it"),
+        "end_load": (False, "a dead axial force N at the tip (compression positive)"),
+        "gravity": (False, "gravity g along the beam axis (root to tip positive): its axial "
+                           "force N(x) = rho*A*g*(L - x) (+ M_tip*g) stiffens (g > 0) or softens "
+                           "the beam; the transverse component (sag) is not modelled"),
+        "pinned_tip": (False, "the tip is hinged (w(L) = 0, free slope) instead of free"),
+        "first_order_kinematics": (False, "with centrifugal_stiffening: drop the axial "
+                                          "foreshortening (no geometric stiffness, softening "
+                                          "kept): the conventional linear model that diverges "
+                                          "in a fast spin-up (Kane, Ryan & Banerjee 1987)")}
     offers = {"position": "y(a, t) at x = a (an output with at = a/L)",
               "deflection": "w(a, t) at x = a (an output with at = a/L)",
               "tip_position": "y(L, t) = (R + L) θ + w(L, t), inertial tip displacement",
@@ -44,8 +84,14 @@ class EulerBernoulliBeam(Component):
         if assumptions.get("lumped_beam"):
             return []                     # replaced by its rigid_link components
         if options.get("section", "round") == "round":
-            return ["modulus", "density", "diameter", "length"]
-        return ["modulus", "density", "area", "second_moment", "length"]
+            roles = ["modulus", "density", "diameter", "length"]
+        else:
+            roles = ["modulus", "density", "area", "second_moment", "length"]
+        if assumptions.get("rigid_beam"):
+            return roles
+        return (roles + ["rate"] * bool(assumptions.get("centrifugal_stiffening"))
+                + ["end_load"] * bool(assumptions.get("end_load"))
+                + ["gravity"] * bool(assumptions.get("gravity")))
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
@@ -67,11 +113,48 @@ class EulerBernoulliBeam(Component):
                                        "tip_velocity": (offset + L) * sp.diff(theta, t)}
             return
         w = sp.Function("w", real=True)(x, t)
-        beam = Field("w", w, L, 4, decl.name, clamped_root=True, frame=(theta, offset))
-        beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
+        flapwise = bool(assumptions.get("flapwise"))
+        beam = Field("w", w, L, 4, decl.name, clamped_root=True,
+                     frame=None if flapwise else (theta, offset))
+        beam.pinned_tip = bool(assumptions.get("pinned_tip"))
         beam.density_V = EI * sp.diff(w, x, 2) ** 2 / 2
+        spin = sym["rate"] if assumptions.get("centrifugal_stiffening") else None
+        if spin is None and not flapwise:
+            beam.density_T = rhoA * beam.absolute_velocity() ** 2 / 2
+        else:
+            cls._rotating_frame(beam, (theta, offset), rhoA, spin, flapwise, assumptions)
+        if assumptions.get("end_load"):
+            beam.density_V2 += geometric_stiffness(-sym["end_load"], w)
+        gravity = sym["gravity"] if assumptions.get("gravity") else None
+        if gravity is not None:      # axial weight ρA g on the foreshortening
+            beam.density_V2 += geometric_stiffness(axial_force(rhoA * gravity, 0, L), w)
         system.fields.append(beam)
-        system.ports[decl.name] = {"field": beam}
+        system.ports[decl.name] = {"field": beam, "spin": spin, "flapwise": flapwise,
+                                   "gravity": gravity,
+                                   "foreshortening": not assumptions.get(
+                                       "first_order_kinematics"),
+                                   "hub": (theta, offset), "section": (EI, rhoA, L),
+                                   "axial": {"rate": decl.params.get("rate"),
+                                             "end_load": decl.params.get("end_load"),
+                                             "radius": str(offset) if offset != 0 else None}}
+
+    @classmethod
+    def _rotating_frame(cls, beam, hub, rhoA, spin, flapwise, assumptions):
+        """T, V of the beam in a frame turning at Ω + θ̇ (:func:`derive.axial.rotating_kinetic`):
+        the velocity-quadratic T₂, the dynamic potential (in-plane softening) and, unless
+        ``first_order_kinematics``, the geometric stiffness of the centrifugal force N(x)."""
+        w, L = beam.func, beam.length
+        theta, offset = hub
+        T2, V_dyn, load = rotating_kinetic(rhoA, offset + x, w, theta, spin or 0, flapwise)
+        if not flapwise:     # T₂ is the first-order model's ½ρAẏ²: keep its printed form
+            linear = rhoA * beam.absolute_velocity() ** 2 / 2
+            if sp.expand(T2 - linear) != 0:
+                raise ValueError("rotating-frame kinetic energy differs from ½ρAẏ²")
+            T2 = linear
+        beam.density_T = T2
+        beam.density_V2 += V_dyn
+        if not assumptions.get("first_order_kinematics"):
+            beam.density_V2 += geometric_stiffness(axial_force(load, 0, L), w)
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
@@ -86,9 +169,8 @@ class EulerBernoulliBeam(Component):
         if port is None:
             raise ValueError(f"{decl.name}: no tip to read")
         if "field" in port:
-            beam = port["field"]
-            theta, offset = beam.frame
-            return Output(kind, (offset + beam.length) * theta + beam.at("tip"), "length")
+            beam = port["field"]      # flapwise: y = w (the frame does not move it)
+            return Output(kind, beam.frame_displacement(beam.length) + beam.at("tip"), "length")
         return Output(kind, port["tip"], "length")
 
     @classmethod
@@ -102,9 +184,8 @@ class EulerBernoulliBeam(Component):
         if kind == "deflection":
             return Output(kind, w, "length")
         if kind == "position":
-            theta, offset = beam.frame
-            return Output(kind, (offset + sp.Rational(str(fraction)) * beam.length) * theta + w,
-                          "length")
+            at = sp.Rational(str(fraction)) * beam.length
+            return Output(kind, beam.frame_displacement(at) + w, "length")
         raise ValueError(f"{decl.name}: at an interior point the beam offers position or "
                          f"deflection, not {kind!r}")
 
@@ -116,5 +197,7 @@ class EulerBernoulliBeam(Component):
         if "field" not in port:
             raise ValueError(f"{decl.name}: a tip force needs the flexible beam")
         beam = port["field"]
+        if beam.frame is None:    # flapwise: a force normal to the plane of rotation
+            return Input(kind, symbol, {beam.at("tip"): 1}, "force")
         theta, offset = beam.frame
         return Input(kind, symbol, {theta: offset + beam.length, beam.at("tip"): 1}, "force")

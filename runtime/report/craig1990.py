@@ -223,12 +223,21 @@ def section_convergence(c: Context):
         axs[0].loglog(fem_ns, [fem_err[n][i] for n in fem_ns], "o-", label=f"λ{i + 1}")
         nn = [n for n in am_ns if am_err[n][i] is not None]
         axs[1].loglog(nn, [max(am_err[n][i], 1e-17) for n in nn], "s-", label=f"λ{i + 1}")
+    # reference slope n⁻⁴ (h⁴: cubic Hermite elements), through λ1's first FEM error
+    e0 = fem_err[fem_ns[0]][0]
+    axs[0].loglog(fem_ns, [e0 * (fem_ns[0] / n) ** 4 for n in fem_ns], "k--", lw=0.8,
+                  label="∝ n⁻⁴ (h⁴)")
     axs[0].set(title="FEM (Hermite elements)", xlabel="elements n", ylabel="relative error of λ")
     axs[1].set(title="Assumed (cantilever) modes", xlabel="modes n",
                ylabel="relative error of λ")
-    for a in axs:
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator, ScalarFormatter
+    for a, ticks in zip(axs, (fem_ns, [1, 2, 3, 4, 6, 8, 12])):
+        a.xaxis.set_major_locator(FixedLocator(ticks))
+        a.xaxis.set_major_formatter(ScalarFormatter())
+        a.xaxis.set_minor_locator(NullLocator())
+        a.xaxis.set_minor_formatter(NullFormatter())
         a.grid(True, which="both", alpha=0.3)
-        a.legend()
+        a.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
     fig.savefig(c.out / "convergence.png", dpi=110)
     plt.close(fig)
