@@ -78,6 +78,7 @@ class PointModel:
 
 
 def point_model(system: System) -> PointModel:
+    """The point model: bodies, springs, inputs and outputs on the point quantities (M, K, G, C)."""
     pqs = system.point_quantities()
     vel = [sp.Dummy(f"v{i}") for i in range(len(pqs))]
     pos = [sp.Dummy(f"p{i}") for i in range(len(pqs))]
@@ -151,6 +152,8 @@ def _field_matrices(system, fld, shapes, dshape, amplitudes):
 # -- assumed modes ------------------------------------------------------------------------------
 @dataclass
 class RitzModel:
+    """An assumed-mode model: mass, stiffness, input and output matrices on the admissible
+    functions."""
     mass: sp.Matrix        # M on (coordinates, q1..qn)
     stiffness: sp.Matrix   # K
     input: sp.Matrix       # B (n × n_inputs)
@@ -170,6 +173,8 @@ def assumed_modes_apply(system: System) -> str | None:
 
 
 def assumed_modes(system: System, points: PointModel, n: int, quadrature: int = 200) -> RitzModel:
+    """The assumed-mode (cantilever-mode) Ritz model of the system's energies, n functions per
+    field."""
     reason = assumed_modes_apply(system)
     if reason:
         raise ValueError(reason)

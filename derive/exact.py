@@ -96,6 +96,8 @@ def stable_wavenumbers(n):
 
 @dataclass
 class FieldSolution:
+    """The separable solution of one field: its basis (scaled, overflow-free), coefficients and
+    wavenumber relation."""
     name: str
     order: int
     wavenumber: sp.Expr          # Λ(λ): λ for the beam, η(λ) for a shaft
@@ -294,6 +296,8 @@ def _modal_kinetic(h: _Harmonic):
 
 
 def derive_exact(eom: EquationsOfMotion, basis: str = "real") -> ExactModel:
+    """The exact method: boundary matrix M(λ), input columns, output rows, input-work rows and the
+    modal kinetic energy."""
     system = eom.system
     if not system.fields:
         raise ValueError("no continuum left (rigid/lumped parts only): use the lumped method")

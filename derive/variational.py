@@ -76,6 +76,8 @@ class _Jet:
 
 @dataclass
 class BoundaryCondition:
+    """One boundary condition from Hamilton's principle: field, end, geometric or natural, the
+    variation it answers, expr = 0."""
     field: str           # name of the field
     end: object          # 0 or the field's length symbol
     kind: str            # "geometric" or "natural"
@@ -88,6 +90,8 @@ class BoundaryCondition:
 
 @dataclass
 class EquationsOfMotion:
+    """What Hamilton's principle gave: field equations, rigid-coordinate equations (with and
+    without field integrals), boundary conditions, reactions of prescribed coordinates."""
     field_equations: dict            # field name -> expr = 0, in the x-jet of the field
     coordinate_equations: dict       # free q -> expr = 0 (integrals eliminated)
     raw_coordinate_equations: dict   # every q -> E_q with the field integrals
@@ -96,6 +100,7 @@ class EquationsOfMotion:
     reactions: dict = None           # prescribed q -> E_q (integrals eliminated)
 
     def natural(self, end, field=None):
+        """The natural boundary conditions at one end of a field."""
         field = field or self.system.beam.name
         return [bc for bc in self.boundary_conditions
                 if bc.end == end and bc.kind == "natural" and bc.field == field]

@@ -19,6 +19,7 @@ from .errors import ConfigError
 
 
 def register(sub, common):
+    """Add the ``openloop`` verb."""
     from .options import real
     ol = sub.add_parser("openloop", help="waveform runs of several models, with and without "
                         "friction (PNG), and the friction convergence study")
@@ -51,6 +52,8 @@ def _models(args, base):
 
 
 def cmd_openloop(args):
+    """``flexsym openloop``: waveform runs of several models with and without friction, and the
+    friction convergence study."""
     from .cli_args import _model, _solve
     from .files import prepare_out_dir
     from .openloop import compare, drive

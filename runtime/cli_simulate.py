@@ -21,6 +21,7 @@ from .errors import SolverError
 
 
 def add_options(s):
+    """The options of ``simulate`` (waveform input, friction, saturation, tolerances)."""
     from .options import real
     s.add_argument("--friction-eps", type=real("--friction-eps", 0.0, 10.0, low_open=True),
                    default=None, metavar="V_EPS",
@@ -31,6 +32,8 @@ def add_options(s):
 
 
 def cmd_simulate(args):
+    """``flexsym simulate``: the time response to a step or a waveform (cvodes, nonlinear laws when
+    the model has them)."""
     from .cli_args import _model, _point, _solve
     from .files import prepare_out_file
     from .openloop import ATOL, RTOL, drive, input_function

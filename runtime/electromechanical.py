@@ -24,10 +24,12 @@ import numpy as np
 
 
 def public_inputs(meta) -> list:
+    """Indices of the user's inputs among all input columns (internal channels excluded)."""
     return [i for i, e in enumerate(meta["inputs"]) if not e.get("internal")]
 
 
 def public_outputs(meta) -> list:
+    """Indices of the user's outputs among all output rows (internal outputs excluded)."""
     return [i for i, e in enumerate(meta["outputs"]) if not e.get("internal")]
 
 

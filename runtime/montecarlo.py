@@ -28,6 +28,7 @@ MAX_SAMPLES = 1_000_000
 
 @dataclass(frozen=True)
 class Dist:
+    """A parameter distribution from ``--dist``: uniform, normal or lognormal with its numbers."""
     name: str
     kind: str
     a: float
@@ -43,6 +44,7 @@ class Dist:
         return stats.lognorm(self.b, scale=self.a)
 
     def label(self) -> str:
+        """A label such as ``E ~ normal(3e7, 2 %)``."""
         return f"{self.name} ~ {self.kind}({self.a:g}, {self.b:g})"
 
 
@@ -95,6 +97,7 @@ def parse_dists(items) -> list:
 
 
 def check_samples(n) -> int:
+    """The number of samples, checked (N > 0, bounded), else a one-line ConfigError."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_SAMPLES:
         raise ConfigError(f"--sample must be an integer in 1..{MAX_SAMPLES}, got {n!r:.30}")
     return int(n)

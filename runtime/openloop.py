@@ -21,6 +21,8 @@ RTOL, ATOL = 1e-10, 1e-9     # cvodes tolerances of the runs (≈ 2e-5 relative)
 
 @dataclass
 class Run:
+    """One open-loop waveform run of one model: times, the output, the command, with or without
+    friction."""
     label: str
     t: np.ndarray
     y: np.ndarray            # (len(t), outputs)
@@ -54,6 +56,8 @@ def drive(model, spec: str, set_name=None):
 
 
 def input_function(model, w: Waveform, cols):
+    """u(t) for the model's inputs from a waveform (every input of the waveform's unit, or one
+    named input)."""
     n = len(model.inputs)
 
     def u(t):
@@ -65,6 +69,7 @@ def input_function(model, w: Waveform, cols):
 
 def run(model, w: Waveform, cols, t, p, zeta=0.0, label="", nonlinear=True,
         friction_eps=None, saturate=True) -> Run:
+    """Simulate a waveform on one model (cvodes), with or without its nonlinear laws."""
     from .simulation import FRICTION_EPS
     from . import electromechanical as em
     u = input_function(model, w, cols)

@@ -103,6 +103,7 @@ def pade_form(model, output, n, p, input=None, **_):
 
 
 def modal_form(model, output, n, p, input=None, **_):
+    """The modal truncation of an exact TF: residues and poles of its first n modes."""
     modal = model.sibling("system_modes", n)
 
     def H(omega):

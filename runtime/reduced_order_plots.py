@@ -15,6 +15,7 @@ def _plt():
 
 
 def plot_bode(path, result, n, label, unit):
+    """Bode overlay of the exact TF and its reduced-order forms at one order (PNG)."""
     plt = _plt()
     w = result["omega"]
     fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(8.5, 6))
@@ -39,6 +40,7 @@ def plot_bode(path, result, n, label, unit):
 
 
 def plot_error(path, result, orders, label, band):
+    """RMS magnitude error [dB] of each reduced form against the order, on the stated band (PNG)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, mk in zip(FORMS, ["o-", "s--", "^-."]):

@@ -48,13 +48,16 @@ class SweepResult:
 
     @property
     def name(self) -> str:
+        """The first swept parameter's name."""
         return self.names[0]
 
     @property
     def values(self) -> np.ndarray:
+        """The first swept parameter's values."""
         return self.points[:, 0]
 
     def write_csv(self, path):
+        """Write the result as CSV (atomic)."""
         from .sweep_io import write_csv
         write_csv(self, path)
 

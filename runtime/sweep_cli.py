@@ -24,6 +24,7 @@ MAX_GRID_POINTS = 250_000
 
 
 def register(sub, common):
+    """Add the ``sweep`` verb (grids, Monte Carlo, engines, formats)."""
     sw = sub.add_parser("sweep", help="eigenvalues over parameter ranges (tracked by MAC) "
                         "or a Monte Carlo sample")
     common(sw)
@@ -107,6 +108,8 @@ def _known(model, names):
 
 
 def cmd_sweep(args):
+    """``flexsym sweep``: roots over a grid or a sample on an engine, MAC-tracked, CSV/Parquet and
+    plots."""
     from .cli_args import _assumptions, _overrides, _progress, _solve
     from .files import ensure_dir, prepare_out_dir
     from .model import Model

@@ -38,6 +38,7 @@ def _fmt(name):
 
 
 def csv_text(res) -> str:
+    """A sweep result as CSV text (parameter columns, sorted roots, branches, MAC, status)."""
     cols = columns(res)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\r\n")

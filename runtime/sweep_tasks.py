@@ -53,6 +53,8 @@ def mode_vectors(model, lams, p):
 
 @dataclass
 class ChunkResult:
+    """What a worker returns for a chunk of points: sorted roots, per-point status, mode vectors
+    for tracking."""
     roots: np.ndarray         # (points, k + extra) ascending; NaN past the roots found
     status: np.ndarray        # (points,) one of STATUSES
     vectors: np.ndarray | None  # (points, k + extra, samples) mode shapes, or None

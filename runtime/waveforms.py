@@ -23,6 +23,8 @@ _SPEC = re.compile(r"(sine|triangle|square|step):([-+0-9.eE]+)([A-Za-z*/^]*)"
 
 @dataclass(frozen=True)
 class Waveform:
+    """An input waveform: shape (sine, triangle, square, step), amplitude in a unit, frequency
+    [Hz]."""
     kind: str
     amplitude: float
     unit: str
@@ -41,16 +43,20 @@ class Waveform:
 
     @property
     def label(self) -> str:
+        """A legend label such as ``sine 0.5 V at 8.5 Hz``."""
         f = f" at {self.frequency:g} Hz" if self.kind != "step" else ""
         return f"{self.kind} {self.amplitude:g} {self.unit}{f}".replace("  ", " ")
 
 
 def is_waveform(text) -> bool:
+    """Whether a text is a waveform spec rather than an input name."""
     return isinstance(text, str) and text.split(":", 1)[0] in ("sine", "triangle", "square",
                                                                 "step") and ":" in text
 
 
 def parse(text: str) -> Waveform:
+    """A :class:`Waveform` from ``shape:AMPLITUDE[unit]@FREQUENCYHz`` (one-line ConfigError on bad
+    text)."""
     m = _SPEC.fullmatch(str(text).strip())
     if not m:
         raise ConfigError(f"input waveform {str(text)[:40]!r}: expected KIND:AMPLITUDE[UNIT]"

@@ -61,9 +61,11 @@ class Field:
     rigid_value: int = 0          # f in the rigid-body mode at unit rate (0: rides its frame)
 
     def end(self, which):
+        """The x of an end (``root``: 0, ``tip``: the length)."""
         return 0 if which == "root" else self.length
 
     def frame_displacement(self, at=x):
+        """The rigid displacement of the frame the field rides (e.g. (R + x) θ)."""
         if self.frame is None:
             return sp.Integer(0)
         q, offset = self.frame
@@ -172,9 +174,11 @@ class System:
 
     @property
     def has_beam(self) -> bool:
+        """Whether the system has a bending (fourth-order) field."""
         return any(f.order == 4 for f in self.fields)
 
     def field_named(self, name) -> Field:
+        """The field of a given name."""
         return next(f for f in self.fields if f.name == name)
 
     def free_coords(self):
@@ -196,6 +200,7 @@ class System:
         return channel, angle
 
     def add_coordinate(self, q, component: str, rigid: int = 1):
+        """Add a rigid coordinate (with its value in the rigid mode)."""
         self.coords.append(q)
         self.coordinate_of[component] = q
         self.rigid_rate[q] = rigid
@@ -251,14 +256,17 @@ class Component:
 
     @classmethod
     def parameter_roles(cls, assumptions, options) -> list[str]:
+        """The parameter roles this component needs under the assumptions and options."""
         return list(cls.roles)
 
     @classmethod
     def contribute(cls, system: System, sym: dict, assumptions: dict, decl) -> None:
+        """Add this component's energies, coordinates and point terms to the system."""
         raise NotImplementedError
 
     @classmethod
     def output(cls, system: System, kind: str, decl, assumptions) -> Output:
+        """The expression of an output kind this component offers (linear in point quantities)."""
         raise ValueError(f"component {decl.name} ({cls.type_name}) offers no output {kind!r}")
 
     @classmethod
@@ -269,4 +277,5 @@ class Component:
 
     @classmethod
     def input(cls, system: System, kind: str, decl, assumptions, symbol) -> Input:
+        """The virtual work of an input kind this component offers."""
         raise ValueError(f"component {decl.name} ({cls.type_name}) takes no input {kind!r}")

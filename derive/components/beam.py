@@ -81,6 +81,7 @@ class EulerBernoulliBeam(Component):
 
     @classmethod
     def parameter_roles(cls, assumptions, options):
+        """The beam's parameter roles under the assumptions (section, rate, end load, gravity)."""
         if assumptions.get("lumped_beam"):
             return []                     # replaced by its rigid_link components
         if options.get("section", "round") == "round":
@@ -95,6 +96,8 @@ class EulerBernoulliBeam(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add the beam field (energies, clamped root, frame) and its axial-force energies when
+        assumed."""
         if assumptions.get("lumped_beam"):
             return
         if decl.options.get("section", "round") == "round":
@@ -158,6 +161,7 @@ class EulerBernoulliBeam(Component):
 
     @classmethod
     def output(cls, system, kind, decl, assumptions):
+        """Tip or interior position/deflection of the beam."""
         if kind == "tip_deflection":
             port = system.ports.get(decl.name, {})
             if "field" not in port:
@@ -191,6 +195,7 @@ class EulerBernoulliBeam(Component):
 
     @classmethod
     def input(cls, system, kind, decl, assumptions, symbol):
+        """A transverse tip force (δW = u δy(L))."""
         if kind != "force":
             return super().input(system, kind, decl, assumptions, symbol)
         port = system.ports.get(decl.name, {})

@@ -12,6 +12,8 @@ from .base import Component, Nonlinear, ParameterSpec
 
 
 class CoulombFriction(Component):
+    """Coulomb friction on a rigid coordinate: T_f = −T_c sign(q̇), regularised in simulation,
+    omitted in linear analysis."""
     type_name = "coulomb_friction"
     stage = 80
     roles = {"torque": ParameterSpec("torque", doc="Coulomb friction torque T_c")}
@@ -21,6 +23,7 @@ class CoulombFriction(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Register the nonlinear friction law on the coordinate (simulation only)."""
         channel, angle = system.add_axis_channel(decl.name, decl.options["on"],
                                                  ("friction_torque", "friction_angle"))
         system.nonlinear.append(Nonlinear(channel, "coulomb", sym["torque"], angle,

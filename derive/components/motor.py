@@ -22,6 +22,8 @@ from .base import Component, FirstOrder, Input, ParameterSpec
 
 
 class DcMotor(Component):
+    """A DC motor with amplifier on a rigid body: L di/dt = −R i − K_b θ̇ + K_a e, torque K_t i
+    (seed 000 App. F)."""
     type_name = "dc_motor"
     stage = 80
     roles = {"resistance": ParameterSpec("resistance", doc="armature resistance R"),
@@ -39,6 +41,7 @@ class DcMotor(Component):
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
+        """Add the armature current as a first-order coordinate coupled through internal channels."""
         channel, angle = system.add_axis_channel(decl.name, decl.options["on"],
                                                  ("motor_torque", "motor_angle"))
         system.first_order.append(FirstOrder(
@@ -50,6 +53,7 @@ class DcMotor(Component):
 
     @classmethod
     def input(cls, system, kind, decl, assumptions, symbol):
+        """The amplifier's input voltage e."""
         if kind != "voltage":
             return super().input(system, kind, decl, assumptions, symbol)
         port = system.ports[decl.name]

@@ -32,6 +32,8 @@ K = 3
 
 
 class Context(BaseContext):
+    """The axial-force report's context: the configuration, its scales (EI, ρA, L) and rotating
+    variants."""
     def __init__(self, config_name, out_dir, progress):
         super().__init__(config_name, out_dir, progress)
         self._models = {}
@@ -49,10 +51,13 @@ class Context(BaseContext):
         return self._models[key]
 
     def scales(self, model, p):
+        """EI, ρA, L of the beam at the default set."""
         EI, rhoA, L = np.asarray(model.function("axial_scales")(p).full()).ravel()
         return EI, rhoA, L
 
     def rotating(self, method, n, flapwise):
+        """The configuration generated with the assumptions of a rotating beam (in-plane or
+        flapwise)."""
         return self.variant(method, n, centrifugal_stiffening=True, prescribed_hub=True,
                             flapwise=flapwise, end_load=False, pinned_tip=False)
 
@@ -75,6 +80,7 @@ def _deltas(c):
 
 # -- 1. rotating cantilever vs γ ------------------------------------------------------------
 def section_rotating(c: Context):
+    """Rotating-cantilever frequencies vs γ for δ = 0, 0.5, 1, flapwise and in-plane."""
     if not c.roles.get("rate"):
         return "## 1. Rotating cantilever\n\nThe beam declares no steady rate.\n"
     s = ("## 1. Rotating cantilever: ω̄ = ω√(ρAL⁴/EI) vs γ = Ω√(ρAL⁴/EI)\n\n"
@@ -119,6 +125,7 @@ def _relation_gap(rows):
 
 # -- 2. convergence -------------------------------------------------------------------------
 def section_convergence(c: Context):
+    """FEM and assumed-mode convergence under axial load, with rates."""
     if not c.roles.get("rate"):
         return ""
     cases = [(12.0, _deltas(c)[-1]), (5.0, 0.0)]
@@ -154,6 +161,7 @@ def _critical_loads():
 
 
 def section_end_load(c: Context):
+    """Frequencies vs end load to buckling, free and hinged tip."""
     if not c.roles.get("end_load"):
         return "## 3. End load\n\nThe beam declares no end load.\n"
     s = ("## 3. Frequencies vs a dead axial end load n = NL²/EI (compression positive)\n\n"

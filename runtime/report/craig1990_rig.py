@@ -40,6 +40,7 @@ def _rig(c):
 
 
 def section_rig_model(c):
+    """Section 9: the rig's electromechanical model, modes, φ(L), φ'(0)."""
     flags, sname = _rig(c)
     if flags is None:
         return "## 9. Laboratory rig\n\nThe configuration has no motors.\n"
@@ -69,6 +70,8 @@ def section_rig_model(c):
 
 
 def section_rig_openloop(c):
+    """Section 10: App. F open-loop runs (sine and triangle), with and without friction, two
+    models."""
     if getattr(c, "rig_model", None) is None:
         return "## 10. Open-loop runs\n\nNo rig.\n"
     m, p = c.rig_model, c.rig_p
@@ -102,6 +105,7 @@ def section_rig_openloop(c):
 
 
 def section_rig_friction(c):
+    """Section 11: the friction regularisation's convergence as v_ε → 0."""
     if getattr(c, "rig_triangle", None) is None:
         return "## 11. Friction regularisation\n\nNo rig.\n"
     w, cols, t = c.rig_triangle
@@ -121,6 +125,7 @@ def section_rig_friction(c):
 
 
 def section_reduced_order(c):
+    """Section 12: App. A reduced-order transfer functions against the exact one, error vs order."""
     from .. import reduced_order as ro
     from ..reduced_order_plots import plot_bode, plot_error
     m, p = c.exact, c.exact.params()
@@ -151,6 +156,7 @@ def section_reduced_order(c):
 
 
 def section_rig_control(c):
+    """Section 13: a tuned voltage-input controller with its margins, the slew with friction."""
     if getattr(c, "rig_model", None) is None:
         return "## 13. Voltage-input controller\n\nNo rig.\n"
     from ..control.closed_loop import closed_loop, flexible_damping
