@@ -154,15 +154,23 @@ def section_sweeps(c: Context):
                 line, = ax.loglog(res.values, res.tracked[:, i], "-", lw=1.2,
                                   label=f"branch {i + 1}")
                 ax.loglog(res.values, res.sorted[:, i], ".", ms=3, color=line.get_color())
-            ax.set(title=f"{other} = {ov:g}", xlabel=name, ylabel="λ")
+            ax.set(title=f"{other} = {ov:g}", xlabel=f"{name} (dimensionless)",
+                   ylabel="λ (dimensionless)")
             ax.grid(True, which="both", alpha=0.3)
+            from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
+            ax.xaxis.set_minor_formatter(NullFormatter())   # no "2×10⁰" minor labels
+            ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(ScalarFormatter())
+            ax.yaxis.set_minor_formatter(NullFormatter())
             mins = res.mac.min(axis=0)
             where = res.values[np.argmin(res.mac, axis=0)]
             mac_rows.append([f"{name} ({other} = {ov:g})", f"[{csv}]({csv})"]
                             + [f"{mins[i]:.3f} @ {where[i]:.3g}" for i in range(SWEEP_K)])
-        axs[0, 0].legend(fontsize=8)
-        fig.suptitle(f"First {SWEEP_K} eigenvalues vs {name}")
-        fig.tight_layout()
+        handles, labels = axs[0, 0].get_legend_handles_labels()
+        fig.suptitle(f"First {SWEEP_K} eigenvalues vs {name} (lines: MAC-tracked branches, "
+                     "dots: sorted roots)")
+        fig.tight_layout(rect=(0, 0, 0.88, 1))
+        fig.legend(handles, labels, loc="center right", fontsize=8)   # one legend, off the data
         png = f"sweep_{name}.png"
         fig.savefig(c.out / png, dpi=110)
         plt.close(fig)
