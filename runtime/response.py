@@ -11,7 +11,8 @@ swapped for damped ones (unit-modal-mass residues r_k = (C z_k)(G z_k) of the ex
 
 so the exact and the modal models carry the same damping (every flexible mode ζ, the rigid
 ones none, as in the Ritz models); K covers every mode below 20 × the highest frequency asked
-(at most :data:`DAMPED_MODES`): a mode at ω_k ≫ ω changes the response by ≈ 2ζ r_k ω/ω_k³.
+(at most :data:`DAMPED_MODES`, and those below lambda_max): a mode at ω_k ≫ ω changes the
+response by ≈ 2ζ r_k ω/ω_k³.
 """
 from __future__ import annotations
 
@@ -100,7 +101,13 @@ def _exact_damped(model, omega, output, oi, p, zeta, input_index):
     ω²) is smooth; within 1e-7 of an undamped ω_k (where G₀ is infinite) it is taken as the
     mean of its values at ω(1 ± 1e-5) (error ~1e-10 relative)."""
     top = 20.0 * float(np.max(np.abs(omega)))
-    modes = model.sibling("system_modes", DAMPED_MODES).mode_shapes(DAMPED_MODES, p)
+    # as many modes as the root finder has below lambda_max (at most DAMPED_MODES)
+    _roots, found = model.eigenvalues_batch(np.asarray(p, float).reshape(1, -1), DAMPED_MODES,
+                                            strict=False)
+    k = int(found[0])
+    if k < 1:
+        raise ConfigError(f"{model.name}: no exact roots for the modal damping of the response")
+    modes = model.sibling("system_modes", k).mode_shapes(k, p)
     name = model.inputs[input_index]
     wk = np.array([md.omega for md in modes if 0.0 < md.omega <= top])
     rk = np.array([md.outputs[output] * md.inputs[name] for md in modes
