@@ -98,5 +98,7 @@ def _plot(out, model, t, y, U, cols, set_name):
     axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     axes[-1].grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"{model.name}: time response ({model.method}"
+                      + (f", n = {model.n}" if model.n else "") + ")")
     save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
     plt.close(fig)
