@@ -2,48 +2,75 @@
 
     M(p(t)) q̈ + K(p(t)) q = B(p(t)) u(t),   y = C q,
 
-with M, K, B, C from the generated functions at p(t) (``Model.ritz``, prescribed coordinates
-imposed) on the output grid, interpolated linearly in time: e.g. the beam of a hub that spins up, whose centrifugal stiffening and
-softening follow the rate θ̇(t) (parameter ``Omega`` of a stiffened model; the hub's angular
-acceleration θ̈(t) its prescribed input). Integrated by scipy's LSODA (stiff/non-stiff
-switching); not cvodes: the matrices are numeric at each step, not one CasADi expression.
+with M, K, B, C from the generated functions (``Model.ritz``, prescribed coordinates imposed):
+e.g. the beam of a hub that spins up, whose centrifugal stiffening and softening follow the
+rate θ̇(t) (parameter ``Omega`` of a stiffened model; the hub's angular acceleration θ̈(t) its
+prescribed input). The energies are quadratic in a rate, so each matrix is a polynomial of
+degree ≤ 2 in the varying parameter v: A(v) = A₀ + v A₁ + v² A₂, read from the generated
+functions at v = 0, 1, 2 and checked at a fourth value (a parameter that enters otherwise is a
+one-line error). v(t) and u(t) are sampled on a grid 8× finer than the output and interpolated
+linearly (CasADi interpolants), and the ODE is integrated by CasADi's cvodes.
 """
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from .errors import SolverError
+from .errors import ConfigError, SolverError
+
+REFINE = 8
 
 
-def simulate_varying(model, t, params, inputs, rtol=1e-6, atol=1e-9):
-    """(t, y) of a Ritz model: ``params(τ)`` → {name: value} overrides, ``inputs(τ)`` → input
-    vector u(τ); y has one column per output (``model.outputs`` order). Zero initial state.
+def _polynomial(model, base, name):
+    """(M, K, B) coefficient triples [(A₀, A₁, A₂)] in parameter ``name`` and C."""
+    mats = [model.ritz(model.params({**base, name: v}))[:3] for v in (0.0, 1.0, 2.0, 3.0)]
+    C = model.ritz(model.params({**base, name: 0.0}))[3]
+    out = []
+    for i in range(3):
+        a0, a1, a2, a3 = (np.asarray(m[i], float) for m in mats)
+        c2 = (a2 - 2 * a1 + a0) / 2.0
+        c1 = a1 - a0 - c2
+        pred = a0 + 3 * c1 + 9 * c2
+        if np.abs(pred - a3).max() > 1e-9 * max(np.abs(a3).max(), 1e-300):
+            raise ConfigError(f"{model.name}: parameter {name} does not enter the model as a "
+                              "polynomial of degree <= 2; cannot vary it in time")
+        out.append((a0, c1, c2))
+    return out, C
 
-    M, K, B are evaluated at the output times ``t`` and interpolated linearly in between
-    (error O(Δt² d²K/dt²): take t fine enough for the parameters' variation)."""
+
+def simulate_varying(model, t, params, inputs, rtol=1e-8, atol=1e-10):
+    """(t, y) of a Ritz model: ``params(τ)`` → {name: value} (one parameter varies; the others
+    are held at their values at t[0]), ``inputs(τ)`` → input vector u(τ); y has one column
+    per output (``model.outputs`` order). Zero initial state; cvodes (module docstring)."""
     t = np.asarray(t, float)
-    mats = [model.ritz(model.params(params(tau))) for tau in t]
-    Ms, Ks, Bs = (np.array([m[i] for m in mats]) for i in range(3))
-    C = mats[0][3]
-    n = Ms.shape[1]
-
-    def at(tau):
-        k = int(np.clip(np.searchsorted(t, tau) - 1, 0, len(t) - 2))
-        w = (tau - t[k]) / (t[k + 1] - t[k])
-        return [(1 - w) * A[k] + w * A[k + 1] for A in (Ms, Ks, Bs)]
-
-    def rhs(tau, x):
-        M, K, B = at(tau)
-        q, v = x[:n], x[n:]
-        a = np.linalg.solve(M, B @ np.atleast_1d(inputs(tau)) - K @ q)
-        return np.concatenate([v, a])
-
-    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * n), t_eval=t, method="LSODA",
-                    rtol=rtol, atol=atol)
-    if not sol.success:
-        raise SolverError(f"{model.name} ({model.method}): {sol.message}")
-    return sol.t, (C @ sol.y[:n]).T
+    p0 = params(t[0])
+    varying = [k for k in p0 if any(params(tau)[k] != p0[k] for tau in t[:: max(1, len(t) // 50)])]
+    if len(varying) > 1:
+        raise ConfigError(f"only one parameter can vary in time, got {', '.join(varying)}")
+    name = varying[0] if varying else next(iter(p0))
+    base = {k: v for k, v in p0.items() if k != name}
+    (Mc, Kc, Bc), C = _polynomial(model, base, name)
+    tf = np.linspace(t[0], t[-1], REFINE * (len(t) - 1) + 1)
+    v_of = ca.interpolant("v", "linear", [tf], np.array([params(s)[name] for s in tf], float))
+    U = np.array([np.atleast_1d(inputs(s)) for s in tf], float)
+    n, m = Mc[0].shape[0], U.shape[1]
+    u_of = [ca.interpolant(f"u{j}", "linear", [tf], U[:, j]) for j in range(m)]
+    tau, x = ca.SX.sym("t"), ca.SX.sym("x", 2 * n)
+    v = v_of(tau)
+    u = ca.vertcat(*[f(tau) for f in u_of])
+    M, K, B = (ca.DM(a0) + v * ca.DM(a1) + v ** 2 * ca.DM(a2) for a0, a1, a2 in (Mc, Kc, Bc))
+    q, qd = x[:n], x[n:]
+    ode = ca.vertcat(qd, ca.solve(M, ca.mtimes(B, u) - ca.mtimes(K, q)))
+    try:
+        F = ca.integrator("varying", "cvodes", {"t": tau, "x": x, "ode": ode}, float(t[0]),
+                          [float(s) for s in t[1:]], {"abstol": atol, "reltol": rtol,
+                                                       "max_num_steps": 200000})
+        X = np.asarray(F(x0=np.zeros(2 * n))["xf"])
+    except RuntimeError as exc:
+        raise SolverError(f"{model.name} ({model.method}): cvodes: "
+                          f"{str(exc).splitlines()[0]}") from None
+    Q = np.hstack([np.zeros((n, 1)), X[:n]])
+    return t, (C @ Q).T
 
 
 def spinup_profile(rate, period):

@@ -362,3 +362,17 @@ def test_end_load_on_a_free_body_declines_the_exact_method():
     for prescribed, expected in ((False, True), (True, False)):
         system = build_system(load_config("loaded_beam", {"prescribed_hub": prescribed}))
         assert _loaded_free_body(system, hamilton(system)) is expected
+
+
+def test_varying_parameter_enters_as_a_quadratic_and_cvodes_matches_held_rate():
+    """At a constant rate the time-varying integration is the fixed-parameter model's own
+    response (cvodes both); the matrices are recovered exactly as A₀ + Ω A₁ + Ω² A₂."""
+    from flexsym.runtime.varying import _polynomial, simulate_varying
+    m = flexsym.load("spinup_beam", "assumed_modes", 3)
+    (Mc, Kc, Bc), C = _polynomial(m, {}, "Omega")
+    K5 = m.ritz(m.params({"Omega": 5.0}))[1]
+    assert np.abs(Kc[0] + 5 * Kc[1] + 25 * Kc[2] - K5).max() <= 1e-10 * np.abs(K5).max()
+    t = np.linspace(0.0, 2.0, 81)
+    _, y = simulate_varying(m, t, lambda s: {"Omega": 3.0}, lambda s: [0.01])
+    _, y_ref, _ = m.simulate(0.01, t, {"Omega": 3.0})
+    assert np.abs(y - y_ref).max() < 1e-6 * np.abs(y_ref).max()

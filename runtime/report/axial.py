@@ -215,7 +215,7 @@ def section_spinup(c: Context):
     s = ("## 4. Spin-up: tip deflection, stiffened vs first-order model\n\n"
          f"θ̇(t) = (Ω_s/T)(t − (T/2π) sin(2πt/T)) for t < T, Ω_s after; Ω_s = {SPINUP_RATE:g} "
          f"rad/s, T = {SPINUP_PERIOD:g} s; the hub angle prescribed (input θ̈), the beam's "
-         f"matrices at Ω = θ̇(t) ({SPINUP_MODES} assumed modes, in-plane, LSODA). "
+         f"matrices at Ω = θ̇(t) ({SPINUP_MODES} assumed modes, in-plane; cvodes, the matrices quadratic in Ω). "
          "`first_order_kinematics = true` drops the foreshortening: the softening −ρAθ̇²w is "
          "left alone, and once θ̇ exceeds the first clamped frequency the deflection "
          "diverges.\n\n")
