@@ -45,7 +45,9 @@ def _controller_options(sp):
                     help=f"preset ({', '.join(PRESETS)}) or controller TOML")
     sp.add_argument("--sample-time", type=float, default=None, help="override [s]")
     sp.add_argument("--u-max", type=float, default=None, help="torque limit override")
-    sp.add_argument("--zeta", type=float, default=0.01, help="plant modal damping")
+    sp.add_argument("--zeta", type=float, default=None,
+                    help="plant modal damping of every flexible mode (default: the "
+                         "configuration's [modal_damping] for the set, else 0.01)")
 
 
 def _slew_options(sp):
@@ -112,9 +114,10 @@ def _setup(args):
     from ..model import Model
     if args.method == "exact":
         args.method = "assumed_modes"
-    zeta = number(args.zeta, "--zeta", low=0.0)
-    if zeta >= 1:
-        raise ConfigError("--zeta must be in [0, 1)")
+    if args.zeta is not None:
+        zeta = number(args.zeta, "--zeta", low=0.0)
+        if zeta >= 1:
+            raise ConfigError("--zeta must be in [0, 1)")
     ov = {}
     if args.sample_time is not None:
         ov["sample_time"] = number(args.sample_time, "--sample-time", low=0.0, strict=True)
@@ -132,6 +135,9 @@ def _setup(args):
         model = Model(args.config, "fem", None, args.backend,
                       assumptions=assumptions(args.assume), progress=_progress)
     values = model.resolve_parameters(args.set_name, overrides(args.param))
+    if args.zeta is None:
+        declared = model.meta.get("modal_damping", {})
+        zeta = float(declared.get(args.set_name or model.default_set, 0.01))
     ctrl = load_controller(args.controller, ov)
     plant = make_plant(model, model.params(values), zeta=zeta,
                        input=getattr(args, "input", None) or ctrl.input,
