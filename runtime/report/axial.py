@@ -34,6 +34,13 @@ K = 3
 class Context(BaseContext):
     """The axial-force report's context: the configuration, its scales (EI, ρA, L) and rotating
     variants."""
+    PREAMBLE = ("Sources: second-order beam theory as in Kane, Ryan & Banerjee (1987, the "
+                "spin-up benchmark) and the axially loaded beam of seed 003 (Hu & Ulsoy 1994, "
+                "eqs. 3.3–3.8, (3.4) corrected); published rotating-cantilever tables for "
+                "comparison. Symbols: Ω the hub rate [rad/s], γ = Ω√(ρAL⁴/EI), δ = R/L, "
+                "ω̄ = ω√(ρAL⁴/EI), λ = √ω̄; N the axial end load (compression positive), "
+                "n = NL²/EI; N(x) the axial force along the beam; w the deflection in the "
+                "rotating frame [m].")
     def __init__(self, config_name, out_dir, progress):
         super().__init__(config_name, out_dir, progress)
         self._models = {}
