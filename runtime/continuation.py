@@ -72,8 +72,7 @@ def continue_grid(model, P, k, n_line, lam_max=None):
     P = np.ascontiguousarray(P, dtype=float)
     if P.ndim != 2 or P.shape[1] != len(model.parameter_names) or len(P) % n_line:
         raise ConfigError(f"P must be (lines · {n_line}, {len(model.parameter_names)})")
-    model.eigenvalues_batch(P[:1], 1)                 # compiles/loads the model library
-    lib = ctypes.CDLL(model._lib)
+    lib = ctypes.CDLL(model._library())              # compiled once per input hash
     fn = model.function("characteristic")
     sizes = [fn.nnz_out(i) for i in range(5)]
     sizes = (ctypes.c_int * 7)(int(np.sqrt(fn.nnz_out(0))), *sizes[1:], fn.sz_iw(), fn.sz_w())

@@ -260,3 +260,35 @@ def handle(lib: str, prefix: str) -> ctypes.CDLL:
 def external(lib: str, function: str) -> ca.Function:
     """A casadi.external Function of the compiled library (the generated C, loaded once)."""
     return ca.external(function, lib)
+
+
+def eigenvalues_batch(lib, name, P, k, lam_min, lam_max, step, tol):
+    """(roots (points, k), found (points,)) of the generated C root finder
+    ``<name>_eigenvalues_batch`` of the compiled library ``lib`` for parameter rows P; found[i]
+    roots at point i (-1: D could not be evaluated)."""
+    import numpy as np
+    P = np.ascontiguousarray(P, dtype=float)
+    roots = np.zeros((P.shape[0], k))
+    found = np.zeros(P.shape[0], dtype=np.intc)
+    dp = ctypes.POINTER(ctypes.c_double)
+    getattr(handle(lib, name), f"{name}_eigenvalues_batch")(
+        P.shape[0], P.ctypes.data_as(dp), k, lam_min, lam_max, step, tol,
+        roots.ctypes.data_as(dp), found.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+    return roots, found
+
+
+def needs_generation(config, assumptions=None) -> bool:
+    """True when ``config`` is not a committed generated configuration used as committed."""
+    if isinstance(config, Path) and (config / "metadata.json").is_file():
+        return False
+    return not (isinstance(config, str) and not assumptions and not config.endswith(".toml")
+                and (committed(config) / "metadata.json").is_file())
+
+
+def locate(config, assumptions=None, progress=None) -> Path:
+    """The folder of generated artifacts: the committed generated/<name>/ for a plain name,
+    otherwise through the front layer (derives and generates on demand, and says so)."""
+    if not needs_generation(config, assumptions):
+        return config if isinstance(config, Path) else committed(config)
+    from ..templates.ondemand import artifacts
+    return artifacts(config, assumptions, progress)

@@ -3,13 +3,12 @@
 A maneuver holds one input at u on each segment t₀ ≤ t < t₁ (seed 002's rest-to-rest attitude
 maneuvers: θ̈ = ±0.0167 rad/s², Table 2). The response of a linear model ẋ = A x + B u,
 y = C x (open, or closed by :mod:`.feedback`) is computed by the exact zero-order-hold step
-x_{k+1} = e^{A dt} x_k + ∫₀^{dt} e^{Aτ} dτ B u_k on a grid that contains every segment end,
+x_{k+1} = e^{A dt} x_k + ∫₀^{dt} e^{Aτ} dτ B u_k (:mod:`.linear_response`) on a grid that contains every segment end,
 so a piecewise-constant profile is integrated without truncation error.
 """
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 
 from .errors import ConfigError
 
@@ -35,20 +34,13 @@ def profile(model, name):
 
 
 def respond(A, B, C, u, t_final, dt):
-    """(t, y) on t = 0, dt, ..., t_final from rest; u sampled at mid-step (held over it)."""
-    n, m = A.shape[0], B.shape[1]
+    """(t, y) on t = 0, dt, ..., t_final from rest; u sampled at mid-step (held over it), the
+    exact held-input response of :mod:`.linear_response`."""
+    from .linear_response import held_runs
     steps = int(round(t_final / dt))
-    big = np.zeros((n + m, n + m))
-    big[:n, :n], big[:n, n:] = A * dt, B * dt
-    E = sla.expm(big)
-    Ad, Bd = E[:n, :n], E[:n, n:]
-    x = np.zeros(n)
-    X = np.empty((steps + 1, n))
-    X[0] = x
-    for k in range(steps):
-        x = Ad @ x + Bd @ u((k + 0.5) * dt)
-        X[k + 1] = x
-    return np.arange(steps + 1) * dt, X @ C.T
+    U = np.array([u((k + 0.5) * dt) for k in range(steps + 1)], float)
+    Y, _X = held_runs(A, B, C, np.zeros((C.shape[0], B.shape[1])), dt, U[None])
+    return np.arange(steps + 1) * dt, Y[0]
 
 
 def residual(model, name, A, B, C, output, after=30.0, dt=0.01):

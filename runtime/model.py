@@ -16,13 +16,13 @@ library, or the pure-CasADi module with ``backend="casadi"``). Methods:
 """
 from __future__ import annotations
 
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from . import loader, modes, response, simulation, zeros
 from .assembly import prescribe
+from .loader import locate, needs_generation  # noqa: F401  (where a configuration's folder is)
 from .errors import ConfigError
 from .options import MAX_ZEROS, check_count, check_response, check_simulation, check_zeta
 from .parameters import Parameters
@@ -31,46 +31,21 @@ METHODS = ("exact", "assumed_modes", "system_modes", "fem", "lumped")
 ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL = 1e-4, 0.05, 1e-13   # grid ≪ root spacing (≈ π)
 
 
-def needs_generation(config, assumptions=None) -> bool:
-    """True when ``config`` is not a committed generated configuration used as committed."""
-    if isinstance(config, Path) and (config / "metadata.json").is_file():
-        return False
-    return not (isinstance(config, str) and not assumptions and not config.endswith(".toml")
-                and (loader.committed(config) / "metadata.json").is_file())
-
-
-def locate(config, assumptions=None, progress=None) -> Path:
-    """The folder of generated artifacts: the committed generated/<name>/ for a plain name,
-    otherwise through the front layer (derives and generates on demand, and says so)."""
-    if not needs_generation(config, assumptions):
-        return config if isinstance(config, Path) else loader.committed(config)
-    from ..templates.ondemand import artifacts
-    return artifacts(config, assumptions, progress)
-
-
 class Model:
-    """A generated configuration by one method (exact, assumed_modes, system_modes, fem, lumped).
-    
+    """A generated configuration by one method.
+
     Parameters
     ----------
     config : str or Path
-        configuration name (the committed generated/<name>/), a TOML path, or a generated folder.
+        a configuration name (the committed generated/<name>/), a TOML path or a folder.
     method : str
-        ``exact`` (transcendental boundary matrix), ``assumed_modes``, ``system_modes``, ``fem`` or
-        ``lumped``; what the configuration has is in ``meta['methods']``.
+        exact | assumed_modes | system_modes | fem | lumped (those in ``meta['methods']``).
     n : int, optional
-        modes (assumed/system modes) or elements per field (fem); default from the configuration.
+        modes (assumed/system modes) or elements per field (fem); default: the configuration's.
     backend : str
-        ``c`` (compiled once per input hash) or ``casadi``.
+        ``compiled`` (gcc once per input hash) or ``casadi`` (the Python module).
     assumptions : dict, optional
-        flags to switch (a variant is generated on demand).
-    progress : callable, optional
-        receives one-line progress messages.
-    
-    Examples
-    --------
-    >>> m = flexsym.load(name)                        # doctest: +SKIP
-    >>> m.natural_frequencies(3)                      # rad/s  # doctest: +SKIP
+        flags to switch (the variant is generated on demand); progress: one-line messages.
     """
     def __init__(self, config, method="exact", n=None, backend="compiled", assumptions=None,
                  progress=None):
@@ -216,13 +191,16 @@ class Model:
         """A generated Function, from the compiled library or the CasADi module."""
         if name not in self._fn:
             if self.backend == "compiled":
-                if self._lib is None:
-                    self._lib = str(loader.library(self.folder, self.name, self.digest,
-                                                   self._progress))
-                self._fn[name] = loader.external(self._lib, f"{self.name}_{name}")
+                self._fn[name] = loader.external(self._library(), f"{self.name}_{name}")
             else:
                 self._fn[name] = getattr(self.module, name)()
         return self._fn[name]
+
+    def _library(self) -> str:
+        """Path of the compiled library (built once per input hash, then verified)."""
+        if self._lib is None:
+            self._lib = str(loader.library(self.folder, self.name, self.digest, self._progress))
+        return self._lib
 
     def _mapped(self, name, N):
         key = (name, N)
@@ -285,23 +263,14 @@ class Model:
 
         ``strict=False`` returns ``(roots, found)`` instead of raising where fewer than k roots
         lie below lambda_max: ``found[i]`` roots at point i (-1: D could not be evaluated)."""
-        import ctypes
         if self.meta["exact"] is None:
             raise ConfigError(f"{self.name} has no continuum: no exact roots")
         lam_max = lam_max or self.meta["lambda_max"]
-        if self._lib is None:
-            self._lib = str(loader.library(self.folder, self.name, self.digest,
-                                           self._progress))
-        h = loader.handle(self._lib, self.name)
-        P = np.ascontiguousarray(P, dtype=float)
+        P = np.asarray(P, dtype=float)
         if P.ndim != 2 or P.shape[1] != len(self.parameter_names):
             raise ConfigError(f"P must be (points, {len(self.parameter_names)})")
-        roots = np.zeros((P.shape[0], k))
-        found = np.zeros(P.shape[0], dtype=np.intc)
-        dp = ctypes.POINTER(ctypes.c_double)
-        getattr(h, f"{self.name}_eigenvalues_batch")(
-            P.shape[0], P.ctypes.data_as(dp), k, ROOT_LAM_MIN, lam_max, step, tol,
-            roots.ctypes.data_as(dp), found.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        roots, found = loader.eigenvalues_batch(self._library(), self.name, P, k, ROOT_LAM_MIN,
+                                                lam_max, step, tol)
         if not strict:
             return roots, found
         if np.any(found < k):

@@ -3,7 +3,7 @@
 Modules (one job each):
 
 - :mod:`.controllers` — controller data: presets and strict-key TOML files (``presets/``)
-- :mod:`.plant` — the linear plant at fixed parameters (rigid inertia, first mode, hub/tip)
+- :mod:`.plant` — the linear plant at fixed parameters (rigid inertia, first mode, hub/tip; a regulator's cut plant and rate-loop residues)
 - :mod:`.lqg` — LQR/Kalman design, Newton–Kleinman
 - :mod:`.design` — preset gains, realization as CasADi functions of the gains, Tustin
 - :mod:`.realization` — the discrete controller step shared by simulation, tuning and C

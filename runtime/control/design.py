@@ -31,9 +31,8 @@ import numpy as np
 from ..errors import ConfigError
 from .closed_loop import closed_loop
 from .controllers import GAINS, Controller, load_controller
-from .lqg import (KLEINMAN_MAX_STATES, LqrGain, _weight_parts, defaults, design_lqg,
-                  dominant_mode, kleinman)
-from .plant import Plant
+from .lqg import KLEINMAN_MAX_STATES, LqrGain, _weight_parts, defaults, design_lqg, kleinman
+from .plant import Plant, dominant_mode
 from .realization import Realization
 from .requirements import Requirements, back_off
 

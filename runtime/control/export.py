@@ -78,9 +78,7 @@ def reference_trajectory(plant, real, steps, amplitude=0.5, profile="step", sing
 def after_maneuver(plant, real, maneuver):
     """Plant state when the configuration's ``maneuver`` ends, under this loop (sampled, with
     the exact-order controller): the residual vibration the harness then sees damped."""
-    from ..maneuver import profile
-    _u, t_end = profile(plant.model, maneuver)
-    _t, d, _end = maneuver_samples(plant, maneuver, real.ts, t_end)
+    _t, d, t_end = maneuver_samples(plant, maneuver, real.ts, None)
     n = int(round(t_end / real.ts))
     tr = simulate_discrete(plant, real, np.zeros(n + 1), exact_order=True, d=d[:n + 1])
     return tr.x[-1], t_end      # x at t_n = t_end

@@ -12,7 +12,7 @@ import scipy.linalg as sla
 
 from ..errors import ConfigError
 from .controllers import GAINS
-from .plant import rate_residues
+from .plant import rate_defaults
 
 def defaults(ctrl: Controller, plant: Plant):
     """Default gains/options from the plant: rigid inertia J and first flexible frequency ω1.
@@ -45,30 +45,6 @@ def defaults(ctrl: Controller, plant: Plant):
         g = {k: o.pop(k) for k in GAINS["lqg"]}
     return g, o
 
-
-
-def dominant_mode(plant, output):
-    """(ω, r) of the mode where velocity feedback of ``output`` adds the most damping per unit
-    gain (largest |r|/ω, see :func:`.plant.rate_residues`)."""
-    w, r = rate_residues(plant, output)
-    k = int(np.argmax(np.abs(r) / w))
-    if r[k] == 0:
-        raise ConfigError(f"output {output!r} does not see the actuator {plant.actuator!r}")
-    return float(w[k]), float(r[k])
-
-
-def rate_defaults(ctrl: Controller, plant: Plant):
-    """Rate loop u = -Σ kᵢ dyᵢ/dt: each kᵢ from the one-mode formula (seed 002, eq. 21
-    derived) on the mode output i damps best, K = 2ω(ζ_d - ζ_s)/r (ζ_s: the plant's modal
-    damping, ζ_d: option ``zeta_design``, default 0.05); derivative filter tf = 1/(10 ω_max)
-    of the fastest such mode, at least 2 samples."""
-    zd = ctrl.options.get("zeta_design", 0.05)
-    g, fastest = {}, 0.0
-    for i, out in enumerate(ctrl.outputs):
-        w, r = dominant_mode(plant, out)
-        g[f"k{i + 1}"] = 2.0 * w * (zd - plant.zeta) / r
-        fastest = max(fastest, w)
-    return g, {"tf": max(1.0 / (10 * fastest), 2 * ctrl.sample_time), "zeta_design": zd}
 
 
 def _weight_parts(plant, A, opts):

@@ -17,7 +17,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..errors import ConfigError
 
@@ -70,11 +69,10 @@ class Plant:
 
     def discrete_all(self, ts):
         """ZOH (Ad, Bd, Bwd): actuator and disturbance columns held over a sample."""
+        from ..linear_response import zoh
         Bw = self.Bw if self.Bw is not None else np.zeros((self.nx, 0))
-        Ball = np.hstack([self.B, Bw])
-        n, m = Ball.shape
-        E = sla.expm(np.block([[self.A, Ball], [np.zeros((m, n + m))]]) * ts)
-        return E[:n, :n], E[:n, n:n + 1], E[:n, n + 1:]
+        Ad, Bd = zoh(self.A, np.hstack([self.B, Bw]), ts)
+        return Ad, Bd[:, :1], Bd[:, 1:]
 
     def disturbance_column(self, input_name) -> int:
         """Column of ``Bw`` of a model input other than the actuator."""
@@ -204,3 +202,27 @@ def rate_residues(plant, output):
     r = np.real(2j * ev[up].imag * c[up] * b[up])
     order = np.argsort(w)
     return w[order], r[order]
+
+
+def dominant_mode(plant, output):
+    """(ω, r) of the mode where velocity feedback of ``output`` adds the most damping per unit
+    gain (largest |r|/ω, see :func:`.plant.rate_residues`)."""
+    w, r = rate_residues(plant, output)
+    k = int(np.argmax(np.abs(r) / w))
+    if r[k] == 0:
+        raise ConfigError(f"output {output!r} does not see the actuator {plant.actuator!r}")
+    return float(w[k]), float(r[k])
+
+
+def rate_defaults(ctrl: Controller, plant: Plant):
+    """Rate loop u = -Σ kᵢ dyᵢ/dt: each kᵢ from the one-mode formula (seed 002, eq. 21
+    derived) on the mode output i damps best, K = 2ω(ζ_d - ζ_s)/r (ζ_s: the plant's modal
+    damping, ζ_d: option ``zeta_design``, default 0.05); derivative filter tf = 1/(10 ω_max)
+    of the fastest such mode, at least 2 samples."""
+    zd = ctrl.options.get("zeta_design", 0.05)
+    g, fastest = {}, 0.0
+    for i, out in enumerate(ctrl.outputs):
+        w, r = dominant_mode(plant, out)
+        g[f"k{i + 1}"] = 2.0 * w * (zd - plant.zeta) / r
+        fastest = max(fastest, w)
+    return g, {"tf": max(1.0 / (10 * fastest), 2 * ctrl.sample_time), "zeta_design": zd}

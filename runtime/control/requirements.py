@@ -110,7 +110,7 @@ def gain_bounds(design) -> dict:
             "kt": (-J * hi ** 2 / c, J * hi ** 2 / c), "ktd": (-4 * J * hi / c, 4 * J * hi / c)}
     out = {}
     if design.ctrl.kind == "rate":
-        from .lqg import dominant_mode
+        from .plant import dominant_mode
         for i, o in enumerate(design.outputs):
             w, r = dominant_mode(P, o)
             top = 2.0 * w / r

@@ -45,9 +45,11 @@ class Excitation:
 def maneuver_samples(plant, name, ts, horizon):
     """Disturbance samples of the configuration's maneuver ``name``: the input profile u(t)
     (``[maneuvers.<name>]``, piecewise constant) at mid-sample, so a profile whose breakpoints
-    lie on the sample grid is held exactly; columns of ``plant.Bw``. Returns (t, d, t_end)."""
+    lie on the sample grid is held exactly; columns of ``plant.Bw``; ``horizon`` None: the
+    maneuver's end. Returns (t, d, t_end)."""
     from ..maneuver import profile
     u, t_end = profile(plant.model, name)
+    horizon = t_end if horizon is None else horizon
     if horizon < t_end:
         raise ConfigError(f"horizon {horizon:g} s is shorter than maneuver {name} "
                           f"({t_end:g} s)")

@@ -114,7 +114,7 @@ def section_pole_zero(c: Context):
 # -- 3. the PMA loop: gain formula, tuned gains, damping achieved --------------------------------
 def _fundamental(P):
     """ω of the beam fundamental: the mode the tip-rate gain targets."""
-    from ..control.lqg import dominant_mode
+    from ..control.plant import dominant_mode
     return dominant_mode(P, "tip_deflection")[0]
 
 

@@ -18,6 +18,11 @@ def _g(x, sig=6):
     return f"{0.0 if x == 0 else x:.{sig}g}"    # no "-0"
 
 
+def _hz(model, lam, p):
+    """Frequencies [Hz] of roots λ."""
+    return model.omega(np.asarray(lam, float), p) / (2 * np.pi)
+
+
 def _cell(text: str) -> str:
     """A table cell: a bare | (|λ|, max |Δ|) escaped, so GFM/CommonMark tables render."""
     return re.sub(r"(?<!\\)\|", r"\\|", text)
