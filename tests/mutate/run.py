@@ -53,6 +53,15 @@ MUTATIONS = [
     ("templates/__init__.py", 'out = out.replace("*/", "* /").replace("/*", "/ *")',
      'out = out.replace("/*", "/ *")',
      "tests/test_injection.py::test_header_comment_filter_keeps_declarations"),
+    ("derive/families.py", 'out[f"slope{p}"] = (a[1] * w * x ** p) @ b[1].T',
+     'out[f"slope{p}"] = (a[1] * w * x ** min(p, 1)) @ b[1].T',
+     "tests/test_families.py::test_tables_against_adaptive_quadrature"),
+    ("derive/families.py", "np.arange(lo + 0.02, lo + 10.0, 0.02)",
+     "np.arange(lo + 4.0, lo + 10.0, 4.0)",
+     "tests/test_families.py::test_loaded_roots_count_and_order_against_fem"),
+    ("derive/families.py", "d * e * e * np.sin(d), -e * d * d * np.exp(-e),",
+     "d * e * e * np.sin(d), e * d * d * np.exp(-e),",
+     "tests/test_families.py::test_stiffness_is_the_rayleigh_quotient"),
 ]
 
 
