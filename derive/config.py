@@ -66,6 +66,7 @@ METHOD_KEYS = {
     "assumed_modes": {"modes", "max_modes"},
     "system_modes": {"modes"},
     "fem": {"elements"},
+    "galerkin": {"modes", "load_ratio"},
 }
 
 
@@ -82,7 +83,8 @@ def check_identifier(name: str, what: str) -> str:
 
 # Upper bounds of [methods] values: the derivation and generation time grow steeply with them
 # (max_modes = 400 does not finish), so the caps are what generates in about a minute.
-METHOD_CAPS = {"modes": 30, "max_modes": 30, "elements": 60, "lambda_max": 1.0e4}
+METHOD_CAPS = {"modes": 30, "max_modes": 30, "elements": 60, "lambda_max": 1.0e4,
+               "load_ratio": 20.0}
 DEFAULT_MAX_MODES = 12       # derive/model.py's default for [methods.assumed_modes]
 INTEGER_METHOD_KEYS = {"modes", "max_modes", "elements"}
 

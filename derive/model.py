@@ -13,12 +13,13 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from ..runtime.errors import ConfigError
-from .components import build_system
+from .components import COMPONENT_TYPES, Input, Output, System, build_system
 from .config import Configuration
 from .discretize import (assumed_modes, assumed_modes_apply, fem_layout, finite_elements, h,
                          point_model, x_e)
 from .exact import _reference_frequency, derive_exact, lam, rigid_values, separable, xi
 from .metadata import metadata
+from .motion_model import build_chain, motion_functions, motion_meta
 from .variational import hamilton
 
 
@@ -75,6 +76,8 @@ def derive_configuration(cfg: Configuration) -> Derivation:
 
 
 def _derive(cfg: Configuration) -> Derivation:
+    if any(COMPONENT_TYPES[c.type].motion_only for c in cfg.active_components):
+        return _derive_motion_only(cfg)
     system = build_system(cfg)
     names = cfg.parameters
     psyms = [system.symbols[n] for n in names]
@@ -144,10 +147,40 @@ def _derive(cfg: Configuration) -> Derivation:
                             for q, name in system.prescribed.items()]
     if am is None:
         unavailable["assumed_modes"] = assumed_modes_apply(system)
+    if "galerkin" in cfg.methods:
+        chain, _ = build_chain(cfg)
+        functions += motion_functions(chain, P, FunctionSpec)   # same symbols by name
+
+        methods["galerkin"] = {"n": chain.functions}
     meta = metadata(cfg, system, names, ex, methods, layout, unavailable=unavailable)
     if axial is not None:
         meta["axial"] = axial[1]
+    if "galerkin" in cfg.methods:
+        meta["motion"] = motion_meta(cfg, chain)
     return Derivation(cfg, names, psyms, system, eom, ex, am, points, functions, meta)
+
+
+def _derive_motion_only(cfg: Configuration) -> Derivation:
+    """A configuration with large-motion components only (joints, members, a contact plane):
+    the Galerkin model of :mod:`derive.motion_model`, no linear field model."""
+    chain, symbols = build_chain(cfg)
+    names = cfg.parameters
+    psyms = [symbols.get(n) or sp.Symbol(n, positive=True) for n in names]
+    functions = motion_functions(chain, ("p", psyms), FunctionSpec)
+    system = System()
+    for iname, inp in chain.inputs.items():
+        system.inputs[iname] = Input(inp.kind, None, {}, inp.unit)
+    for oname, (kind, _expr, unit) in chain.outputs.items():
+        system.outputs[oname] = Output(kind, None, unit)
+    why = "a large-motion model only (joints, members, constraints): see galerkin"
+    unavailable = {m: why for m in ("exact", "system_modes", "assumed_modes", "fem", "lumped")}
+    methods = {"galerkin": {"n": chain.functions}}
+    meta = metadata(cfg, system, names, None, methods, {"fields": [], "prescribed": []},
+                    unavailable=unavailable)
+    meta["coordinates"] = [{"name": c.name, "rigid": int(c.kind == "joint")}
+                           for c in chain.coords]
+    meta["motion"] = motion_meta(cfg, chain)
+    return Derivation(cfg, names, psyms, system, None, None, None, None, functions, meta)
 
 
 def _exact_functions(system, ex, ex_c, P):

@@ -49,7 +49,8 @@ def _common(sp):
     sp.add_argument("--assume", action="append", default=[], metavar="FLAG=true|false",
                     help="override an assumption (repeatable)")
     sp.add_argument("--method", default="exact",
-                    choices=["exact", "assumed_modes", "system_modes", "fem", "lumped"])
+                    choices=["exact", "assumed_modes", "system_modes", "fem", "lumped",
+                             "galerkin"])
     sp.add_argument("--modes", type=int, default=None,
                     help="number of assumed/system modes, or of elements for fem")
     sp.add_argument("--backend", default="compiled", choices=["compiled", "casadi"])
@@ -126,7 +127,11 @@ def _extensions():
 
 def cmd_eig(args):
     """``flexsym eig``: the first k roots λ and natural frequencies ω [rad/s] (Hz) by the chosen
-    method; ``--verify`` cross-checks the exact root count against an FEM."""
+    method; ``--verify`` cross-checks the exact root count against an FEM. On a large-motion
+    model: the linearised model's frequencies (:mod:`.motion_cli`)."""
+    from . import motion_cli
+    if motion_cli.is_motion(args):
+        return motion_cli.cmd_eig(args)
     model, values, p = _model(args)
     if model.meta["lambda_power"] is None:          # rigid bodies and springs only
         omega = _solve("natural frequencies", values, model.natural_frequencies, args.k, p)
@@ -176,7 +181,10 @@ def cmd_zeros(args):
 
 def cmd_modes(args):
     """``flexsym modes``: unit-modal-mass system modes (rigid mode first) with their outputs and
-    inputs."""
+    inputs (on a large-motion model: its linearised frequencies, as ``eig``)."""
+    from . import motion_cli
+    if motion_cli.is_motion(args):
+        return motion_cli.cmd_eig(args)
     args.method = "system_modes"
     model, values, p = _model(args)
     modes = _solve("mode shapes", values, model.mode_shapes, args.k, p)

@@ -126,8 +126,11 @@ def cmd_maneuver(args):
 
 
 def cmd_simulate(args):
-    """``simulate``: the step response, or with ``--maneuver`` a maneuver run."""
-    from . import cli
+    """``simulate``: the step response, or with ``--maneuver`` a maneuver run; on a
+    large-motion model the nonlinear run (:mod:`.motion_cli`)."""
+    from . import cli, motion_cli
+    if motion_cli.is_motion(args):
+        return motion_cli.cmd_simulate(args)
     if args.maneuver is None:
         return cli.cmd_simulate(args)
     from . import maneuver_run

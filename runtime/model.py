@@ -27,7 +27,7 @@ from .errors import ConfigError
 from .options import MAX_ZEROS, check_count, check_response, check_simulation, check_zeta
 from .parameters import Parameters
 
-METHODS = ("exact", "assumed_modes", "system_modes", "fem", "lumped")
+METHODS = ("exact", "assumed_modes", "system_modes", "fem", "lumped", "galerkin")
 ROOT_LAM_MIN, ROOT_STEP, ROOT_TOL = 1e-4, 0.05, 1e-13   # grid ≪ root spacing (≈ π)
 
 
@@ -60,6 +60,8 @@ class Model:
         self._lib, self._fn, self._maps = None, {}, {}
         self.module = loader.module(str(self.folder), self.digest)
         available = self.meta["methods"]
+        if method == "exact" and list(available) == ["galerkin"]:
+            method = self.method = "galerkin"     # a large-motion-only configuration
         if method not in available:
             why = self.meta["unavailable"].get(method, "not derived for this configuration")
             raise ConfigError(f"{self.name}: method {method} does not apply ({why}); "

@@ -161,7 +161,10 @@ def function_block(spec, prefix: str) -> dict:
         k += rows * cols
         outputs.append({"name": name, "rows": rows, "cols": cols, "entries": entries})
     names = [n for n, _ in spec.inputs]
-    jac = [{"name": n, "of": of, "wrt": f"_in{names.index(wrt)}"} for n, of, wrt in spec.jacobians]
+    # wrt a scalar: the derivative in the shape of the output; else the Jacobian of vec(output)
+    jac = [{"name": n, "of": of, "wrt": f"_in{names.index(wrt)}",
+            "scalar": len(spec.inputs[names.index(wrt)][1]) == 1}
+           for n, of, wrt in spec.jacobians]
     return {"name": spec.name, "full_name": f"{prefix}_{spec.name}", "doc": spec.doc,
             "inputs": inputs, "assignments": assignments, "outputs": outputs,
             "jacobians": jac, "ops": int(ops)}

@@ -246,6 +246,7 @@ class Component:
     offers: dict = {}
     input_kinds: dict = {}
     stage: int = 50
+    motion_only: bool = False      # no linear (field) model: only the large-motion one
 
     registry: dict = {}
 
@@ -263,6 +264,23 @@ class Component:
     def contribute(cls, system: System, sym: dict, assumptions: dict, decl) -> None:
         """Add this component's energies, coordinates and point terms to the system."""
         raise NotImplementedError
+
+    @classmethod
+    def contribute_motion(cls, chain, sym: dict, assumptions: dict, decl) -> None:
+        """Add this component to the large-motion Lagrangian (:class:`derive.motion.Chain`)."""
+        raise ValueError(f"component {decl.name} ({cls.type_name}) has no large-motion model")
+
+    @classmethod
+    def motion_output(cls, chain, kind: str, decl, assumptions):
+        """(expression in the coordinates, unit) of an output in the large-motion model."""
+        raise ValueError(f"component {decl.name} ({cls.type_name}) offers no output {kind!r} "
+                         "in the large-motion model")
+
+    @classmethod
+    def motion_input(cls, chain, kind: str, decl, assumptions):
+        """A :class:`derive.motion.MotionInput` of an input kind in the large-motion model."""
+        raise ValueError(f"component {decl.name} ({cls.type_name}) takes no input {kind!r} in "
+                         "the large-motion model")
 
     @classmethod
     def output(cls, system: System, kind: str, decl, assumptions) -> Output:

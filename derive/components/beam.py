@@ -160,6 +160,37 @@ class EulerBernoulliBeam(Component):
             beam.density_V2 += geometric_stiffness(axial_force(load, 0, L), w)
 
     @classmethod
+    def contribute_motion(cls, chain, sym, assumptions, decl):
+        """Large motion (:mod:`derive.motion`): the beam as a flexible member bending in one
+        direction — in the plane of rotation (body z) or, ``flapwise``, out of it (body y) —
+        with cantilever functions (clamped–hinged with ``pinned_tip``); the foreshortening is
+        kept under ``centrifugal_stiffening`` unless ``first_order_kinematics``."""
+        if assumptions.get("rigid_beam") or assumptions.get("lumped_beam") or decl.options.get(
+                "section", "round") == "round":
+            raise ValueError(f"{decl.name}: the large-motion model needs a flexible beam of "
+                             "general section")
+        family = "clamped_hinged" if assumptions.get("pinned_tip") else "clamped_free"
+        d = "v" if assumptions.get("flapwise") else "w"
+        keep = bool(assumptions.get("centrifugal_stiffening")) and not assumptions.get(
+            "first_order_kinematics")
+        chain.add_flexible_member(
+            decl.name, sym["density"] * sym["area"], sym["length"],
+            {d: sym["modulus"] * sym["second_moment"]}, chain.functions,
+            {d: {"family": family, "weight": None, "loaded_end": "free"}}, keep)
+
+    @classmethod
+    def motion_output(cls, chain, kind, decl, assumptions):
+        """The tip deflection (body frame) and the tip position (R + L)θ + w(L) (large
+        motion)."""
+        d = "v" if assumptions.get("flapwise") else "w"
+        if kind == "tip_deflection":
+            return chain.tip["deflection"][d], "length"
+        if kind == "tip_position" and d == "w" and "theta" in chain.joint_of.values():
+            return (chain.reach * chain.coordinate("theta").q
+                    + chain.tip["deflection"][d]), "length"
+        return super().motion_output(chain, kind, decl, assumptions)
+
+    @classmethod
     def output(cls, system, kind, decl, assumptions):
         """Tip or interior position/deflection of the beam."""
         if kind == "tip_deflection":

@@ -44,6 +44,31 @@ class Hub(Component):
         system.ports[decl.name] = {"frame": (theta, radius)}
 
     @classmethod
+    def contribute_motion(cls, chain, sym, assumptions, decl):
+        """Large motion: a joint about the vertical axis with T = ½ J θ̇²; the beam starts at
+        the rim R."""
+        chain.add_joint("theta", decl.name, "y", sym["inertia"])
+        if assumptions.get("hub_radius", True):
+            chain.add_offset(sym["radius"])
+
+    @classmethod
+    def motion_output(cls, chain, kind, decl, assumptions):
+        """The hub angle θ (large motion)."""
+        if kind != "hub_angle":
+            return super().motion_output(chain, kind, decl, assumptions)
+        return chain.coordinate("theta").q, "angle"
+
+    @classmethod
+    def motion_input(cls, chain, kind, decl, assumptions):
+        """A hub torque, or the prescribed hub acceleration θ̈ = u (large motion)."""
+        from ..motion import MotionInput
+        if kind == "torque":
+            return MotionInput(kind, {"theta": 1}, "torque")
+        if kind == "prescribed_acceleration":
+            return MotionInput(kind, {}, "angular acceleration", prescribes="theta")
+        return super().motion_input(chain, kind, decl, assumptions)
+
+    @classmethod
     def output(cls, system, kind, decl, assumptions):
         """The hub angle θ."""
         if kind != "hub_angle":

@@ -49,6 +49,14 @@ class TipMass(Component):
                               + J * sp.diff(end["tip_angle"], t) ** 2 / 2)
 
     @classmethod
+    def contribute_motion(cls, chain, sym, assumptions, decl):
+        """Large motion: a point mass at the flexible member's tip (its rotary inertia J_tip is
+        left out of the large-motion model)."""
+        if not chain.tip:
+            raise ValueError(f"{decl.name}: a tip mass needs a flexible member to sit on")
+        chain.add_point_mass(sym["mass"])
+
+    @classmethod
     def _on_rotating_beam(cls, beam, port, M, J):
         theta, offset = port["hub"]
         T2, V_dyn, load = rotating_kinetic(M, offset + x, beam.func, theta, port["spin"] or 0,

@@ -1,0 +1,207 @@
+"""Time response of a large-motion model (:mod:`.motion`): consistent initial conditions, IDAS
+for the constrained DAE, cvodes for the ODE, and the diagnostics an engineer checks.
+
+Initial conditions are computed, not guessed: the joints start at their initial angles (the
+configuration's parameters) except, with a constraint, the last joint the constraint depends
+on, which is solved from g(q₀) = 0; the amplitudes are in static equilibrium under gravity,
+the contact force and the inputs at t = 0 (the solved joints' rows give the multipliers);
+q̇₀ = 0 (prescribed joints: their steady rate, so that G q̇₀ = 0 must hold). The DAE's z₀ =
+(q̈₀, λ₀) then follows from the linear KKT system (IDAS ``calc_ic``).
+
+Diagnostics: ``constraint_residual_max`` = max |g(q)| on the output grid; ``energy_drift`` =
+max |E(t) − E(0) − ∫₀ᵗ uᵀQᵀq̇ dτ| / max E, E = T + V − min V shifted so that it is the
+mechanical energy above its lowest value on the run (the input power integrated as an IDAS or
+cvodes quadrature, the same tolerances).
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .errors import SolverError
+from .motion import BAUMGARTE, wrap
+
+CHUNK = 25          # output points per integrator call of a smooth-input run
+
+
+def _piecewise(inputs, t):
+    """Breakpoints of a piecewise-constant input (segments [[t0, t1, {index: value}]])."""
+    cuts = {float(t[0]), float(t[-1])}
+    for t0, t1, _u in inputs:
+        cuts.update(c for c in (t0, t1) if t[0] < c < t[-1])
+    return sorted(cuts)
+
+
+def _u_at(inputs, tau, nu):
+    u = np.zeros(nu)
+    for t0, t1, values in inputs:
+        if t0 <= tau < t1:
+            for j, v in values.items():
+                u[j] += v
+    return u
+
+
+def static_equilibrium(motion, p, u0=None, q_guess=None, rates=None):
+    """(q₀, λ₀, solved) of the module docstring's static problem (CasADi Newton rootfinder)."""
+    e = motion.expressions(p)
+    na = len(motion.names)
+    u0 = np.zeros(len(motion.input_names)) if u0 is None else u0
+    q0 = motion.initial_angles(p) if q_guess is None else np.asarray(q_guess, float)
+    qd0 = motion.initial_rates(p) if rates is None else rates
+    coords = [motion.meta["coordinates"][i] for i in motion.active]
+    unknown = [k for k, c in enumerate(coords) if c["kind"] == "modal"]
+    if motion.m:
+        dep = ca.Function("dg", [e["q"]], [ca.jacobian(e["g"], e["q"])])(q0).full()
+        joints = [k for k, c in enumerate(coords) if c["kind"] == "joint"
+                  and abs(dep[0, k]) > 1e-12 and c["name"] not in motion.held]
+        if not joints:
+            raise SolverError("no joint moves the tip off the constraint: cannot place it")
+        unknown = [joints[-1]] + unknown
+    x = ca.SX.sym("x", len(unknown) + motion.m)
+    qfull = ca.SX(q0)
+    for k, i in enumerate(unknown):
+        qfull[i] = x[k]
+    sub = ca.Function("sub", [e["q"], e["qd"], e["u"]], [e["h"] - e["Qu"]]
+                      + ([e["G"], e["g"]] if motion.m else []))
+    res = sub.call([qfull, ca.DM(qd0), ca.DM(u0)])
+    rows = res[0]
+    if motion.m:
+        lam = x[len(unknown):]
+        rows = rows - ca.mtimes(res[1].T, lam)
+        eqs = ca.vertcat(rows[unknown], res[2])
+    else:
+        eqs = rows[unknown]
+    F = ca.Function("static", [x], [eqs])
+    try:
+        solve = ca.rootfinder("static", "newton", F, {"abstol": 1e-12, "max_iter": 50,
+                                                      "error_on_fail": True})
+        sol = np.asarray(solve(np.r_[q0[unknown], np.zeros(motion.m)])).ravel()
+    except RuntimeError as exc:
+        raise wrap("static equilibrium (newton)", exc) from None
+    q = q0.copy()
+    q[unknown] = sol[:len(unknown)]
+    return q, sol[len(unknown):], unknown
+
+
+def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, signal=None):
+    """The run on the output grid t: ``inputs`` segments [(t0, t1, {input index: value})], or
+    ``signal(τ)`` → u (a smooth input, sampled 8× finer than t and interpolated linearly).
+
+    Returns a dict: t, q (len(t) × n), qd, lam (len(t) × m), y (declared outputs), energy,
+    work, and the diagnostics of the module docstring."""
+    t = np.asarray(t, float)
+    nu = len(motion.input_names)
+    q0, lam0, _ = static_equilibrium(motion, p, _u_at(inputs, t[0], nu))
+    qd0 = motion.initial_rates(p)
+    e = motion.expressions(p)
+    na = len(motion.names)
+    A, r = motion._acceleration_system(e, stab=stab)
+    x = ca.vertcat(e["q"], e["qd"])
+    power = ca.dot(e["Qu"], e["qd"])
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 500000}
+    if signal is not None:
+        return _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0)
+    if motion.m:
+        z = ca.SX.sym("z", na + motion.m)
+        dae = {"x": x, "z": z, "p": e["u"], "ode": ca.vertcat(e["qd"], z[:na]),
+               "alg": ca.mtimes(A, z) - r, "quad": power}
+        solver = "idas"
+    else:
+        dae = {"x": x, "p": e["u"], "ode": ca.vertcat(e["qd"], ca.solve(A, r)), "quad": power}
+        solver = "cvodes"
+    cuts = _piecewise(inputs, t)
+    X, W, Z = [np.r_[q0, qd0]], [0.0], []
+    state, work = np.r_[q0, qd0], 0.0
+    z_guess = np.r_[np.zeros(na), lam0]
+    grid_out = [t[0]]
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        pts = [s for s in t if a < s <= b]
+        grid = sorted(set(pts) | {b})
+        u = _u_at(inputs, 0.5 * (a + b), nu)
+        try:
+            F = ca.integrator("motion", solver, dae, a, grid, opts)
+            args = {"x0": state, "p": u}
+            if motion.m:
+                args["z0"] = z_guess
+            out = F(**args)
+        except RuntimeError as exc:
+            raise wrap(f"{motion.model.name}: {solver}", exc) from None
+        xf = np.asarray(out["xf"])
+        qf = np.asarray(out["qf"]).ravel() + work
+        for k, s in enumerate(grid):
+            if s in pts:
+                X.append(xf[:, k])
+                W.append(qf[k])
+                grid_out.append(s)
+                if motion.m:
+                    Z.append(np.asarray(out["zf"])[:, k])
+        state, work = xf[:, -1], qf[-1]
+        if motion.m:
+            z_guess = np.asarray(out["zf"])[:, -1]
+    X, W = np.array(X), np.array(W)
+    return _diagnose(motion, p, e, np.array(grid_out), X, W, lam0, Z, inputs)
+
+
+def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
+    """The run with a smooth input u(t) (CasADi interpolants of its samples)."""
+    tf = np.linspace(t[0], t[-1], 8 * (len(t) - 1) + 1)
+    U = np.array([np.atleast_1d(signal(s)) for s in tf], float).reshape(len(tf), -1)
+    tau = ca.SX.sym("t")
+    u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "linear", [tf], U[:, j])(tau)
+                       for j in range(U.shape[1])])
+    na = len(motion.names)
+    sub = lambda ex: ca.substitute(ex, e["u"], u_t)
+    dae = {"t": tau, "x": x, "quad": sub(power)}
+    if motion.m:
+        z = ca.SX.sym("z", na + motion.m)
+        dae.update(z=z, ode=ca.vertcat(e["qd"], z[:na]), alg=sub(ca.mtimes(A, z) - r))
+    else:
+        dae["ode"] = sub(ca.vertcat(e["qd"], ca.solve(A, r)))
+    solver = "idas" if motion.m else "cvodes"
+    X, W, Z = [np.r_[q0, qd0]], [0.0], []
+    z0 = np.r_[np.zeros(na), lam0]
+    diverged = None
+    for lo in range(0, len(t) - 1, CHUNK):      # in chunks: a diverging model stops cleanly
+        grid = t[lo + 1:lo + 1 + CHUNK]
+        try:
+            F = ca.integrator("motion", solver, dae, float(t[lo]), [float(s) for s in grid],
+                              opts)
+            out = F(x0=X[-1], **({"z0": z0} if motion.m else {}))
+        except RuntimeError as exc:
+            if lo == 0:
+                raise wrap(f"{motion.model.name}: {solver}", exc) from None
+            diverged = float(t[lo])
+            break
+        X += list(np.asarray(out["xf"]).T)
+        W += list(np.asarray(out["qf"]).ravel() + W[-1])
+        if motion.m:
+            Z += list(np.asarray(out["zf"]).T)
+            z0 = Z[-1]
+    t = t[:len(X)]
+    X, W = np.array(X), np.array(W)
+    res = _diagnose(motion, p, e, t, X, W, lam0, Z, ())
+    res["diverged_at"] = diverged
+    return res
+
+
+def _diagnose(motion, p, e, t, X, W, lam0, Z, inputs):
+    na = len(motion.names)
+    f = ca.Function("post", [e["q"], e["qd"]], [e["T"], e["V"], e["y"]]
+                    + ([e["g"]] if motion.m else []))
+    T, V, Y, G = [], [], [], []
+    for row in X:
+        out = f(row[:na], row[na:])
+        T.append(float(out[0]))
+        V.append(float(out[1]))
+        Y.append(np.asarray(out[2]).ravel())
+        if motion.m:
+            G.append(np.asarray(out[3]).ravel())
+    T, V = np.array(T), np.array(V)
+    E = T + V
+    scale = max(np.max(np.abs(T)), np.max(np.abs(V - V.min())), 1e-300)
+    drift = np.abs(E - E[0] - W)
+    lam = np.array([lam0] + [z[na:] for z in Z]) if motion.m else np.zeros((len(t), 0))
+    return {"t": t, "q": X[:, :na], "qd": X[:, na:], "lam": lam, "y": np.array(Y),
+            "energy": E, "work": W,
+            "constraint_residual_max": float(np.max(np.abs(G))) if motion.m else 0.0,
+            "energy_drift": float(np.max(drift) / scale)}
