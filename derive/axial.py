@@ -45,6 +45,15 @@ def geometric_stiffness(force, w) -> sp.Expr:
     return force * sp.diff(w, x) ** 2 / 2
 
 
+def dead_load(force, displacement) -> sp.Expr:
+    """−q y, the potential (density) of a dead load q acting along the displacement y (the
+    weight ρA g_n of a beam element, or M g_n of a body): V₁ = −∫ q y dx is linear in y, so
+    its variation δV₁ = −∫ q δy dx is the load's virtual work with the sign changed and
+    −∂V₁/∂q the generalized load of any Ritz basis (Meirovitch, *Fundamentals of
+    Vibrations*, § 7.2)."""
+    return -force * displacement
+
+
 def rotating_kinetic(mass, radius, w, theta, Omega, flapwise):
     """(T₂, −T₀, p): the second-order kinetic energy of a point of mass (density) ``mass`` at
     radius ``radius`` (+ u) deflecting by w in a frame turning at Ω + θ̇ — velocity-quadratic

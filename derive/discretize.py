@@ -75,6 +75,7 @@ class PointModel:
     stiffness: sp.Matrix   # K_pq = ∂²(2V_points)/∂p²
     inputs: sp.Matrix      # G_pq (n_inputs × n_pq): δW = Σ u_j G_j · δp
     outputs: sp.Matrix     # C_pq (n_outputs × n_pq): y = C_pq p
+    loads: sp.Matrix = None  # F_pq (n_pq × 1) = −∂V₁/∂p of dead loads at points (weights)
 
 
 def point_model(system: System) -> PointModel:
@@ -84,10 +85,12 @@ def point_model(system: System) -> PointModel:
     pos = [sp.Dummy(f"p{i}") for i in range(len(pqs))]
     T = system.discrete_T
     V = system.discrete_V
+    V1 = system.discrete_V1
     for fld in system.fields:
         for which in ("root", "tip"):
             T += at_end(fld.point_T[which], fld.func, fld.end(which))
             V += at_end(fld.point_V[which], fld.func, fld.end(which))
+            V1 += at_end(fld.point_V1[which], fld.func, fld.end(which))
     T2 = sp.expand(2 * T.xreplace({_velocity(q): v for q, v in zip(pqs, vel)}))
     V2 = sp.expand(2 * V.xreplace(dict(zip(pqs, pos))))
     for what, expr in (("kinetic", T2), ("potential", V2)):
@@ -110,14 +113,24 @@ def point_model(system: System) -> PointModel:
 
     G = rows([sum(c * pq for pq, c in inp.work.items()) for inp in system.inputs.values()])
     C = rows([o.expr for o in system.outputs.values()])
-    return PointModel(pqs, M, K, G, C)
+    F = -rows([V1]).T if system.has_load else None
+    return PointModel(pqs, M, K, G, C, F)
+
+
+def linear_form(expr, variables) -> sp.Matrix:
+    """The column f of a linear form expr = fᵀ v (an error if any term is not linear)."""
+    expr = sp.expand(expr)
+    f = sp.Matrix([expr.coeff(v) for v in variables])
+    if sp.expand(expr - sum(c * v for c, v in zip(f, variables))) != 0:
+        raise ValueError(f"a dead-load potential that is not linear in {variables}")
+    return f
 
 
 def _field_matrices(system, fld, shapes, dshape, amplitudes):
     """2T, 2V densities of one field with f = Σ Nₖ aₖ substituted; local vector = (q, a).
 
     ``shapes[k]``: Nₖ(x); ``dshape(N, n)``: ∂ⁿN/∂xⁿ. Returns (M density, K density, second-
-    order K density or None)."""
+    order K density or None, load density F = −∂V₁/∂(q, a) of a dead load or None)."""
     nc = len(system.coords)
     qd = [sp.Dummy(f"qd{i}") for i in range(nc)]
     qq = [sp.Dummy(f"q{i}") for i in range(nc)]
@@ -143,10 +156,12 @@ def _field_matrices(system, fld, shapes, dshape, amplitudes):
 
     T2 = sp.expand(2 * subst(fld.density_T))
     V2 = sp.expand(2 * subst(fld.density_V))
-    K2 = None
+    K2 = F = None
     if fld.density_V2 != 0:
         K2 = quadratic_form(sp.expand(2 * subst(fld.density_V2)), qq + aa)
-    return quadratic_form(T2, qd + ad), quadratic_form(V2, qq + aa), K2
+    if fld.density_V1 != 0:
+        F = -linear_form(subst(fld.density_V1), qq + aa)
+    return quadratic_form(T2, qd + ad), quadratic_form(V2, qq + aa), K2, F
 
 
 # -- assumed modes ------------------------------------------------------------------------------
@@ -160,6 +175,7 @@ class RitzModel:
     outputs: sp.Matrix     # C (n_outputs × n)
     beam_mass: sp.Matrix   # the beam's share of M (the report's F coefficients)
     roots: tuple = ()
+    load: sp.Matrix = None  # F (n × 1): the dead loads' generalized forces, −∂V₁/∂(q, a)
 
 
 def assumed_modes_apply(system: System) -> str | None:
@@ -190,7 +206,7 @@ def assumed_modes(system: System, points: PointModel, n: int, quadrature: int = 
             raise ValueError("assumed modes: derivatives above the second in an energy")
         return psi[i][k] / L ** (k - 1)
 
-    Md, Kd, Kd2 = _field_matrices(system, beam, shapes, dshape, n)
+    Md, Kd, Kd2, Fd = _field_matrices(system, beam, shapes, dshape, n)
     nodes, weights = gauss_legendre(quadrature)
     table = {psi[i][k]: cantilever_mode(roots[i], nodes, k) for i in range(n) for k in range(3)}
     funcs = set(table)
@@ -230,13 +246,21 @@ def assumed_modes(system: System, points: PointModel, n: int, quadrature: int = 
     K = Kd.applyfunc(integrate) + S.T * points.stiffness * S
     if Kd2 is not None:
         K = K + Kd2.applyfunc(integrate)
-    return RitzModel(M, K, S.T * points.inputs.T, points.outputs * S, beam_M, roots)
+    F = None
+    if system.has_load:
+        F = S.T * points.loads + (Fd.applyfunc(integrate) if Fd is not None
+                                  else sp.zeros(nc + n, 1))
+    return RitzModel(M, K, S.T * points.inputs.T, points.outputs * S, beam_M, roots, F)
 
 
 # -- finite elements ----------------------------------------------------------------------------
-def finite_elements(system: System) -> dict:
+def finite_elements(system: System, loads: dict = None) -> dict:
     """Element matrices of every field: {field: (Me, Ke)} on (coordinates, node a, node b),
-    exact in ζ — Hermite cubics for a beam (w, w' per node), linear for a shaft (φ)."""
+    exact in ζ — Hermite cubics for a beam (w, w' per node), linear for a shaft (φ).
+
+    ``loads``: a dict that receives {field: Fe}, the consistent element load vector
+    Fe = −∂V₁ₑ/∂(q, a) = ∫ₑ q Nᵀ dx of a dead load (for a uniform q on a Hermite element,
+    q h (½, h/12, ½, −h/12): Przemieniecki, *Theory of Matrix Structural Analysis*, § 11)."""
     out = {}
     for fld in system.fields:
         shapes = HERMITE if fld.order == 4 else LINEAR
@@ -245,7 +269,7 @@ def finite_elements(system: System) -> dict:
         def dshape(N, k):
             return sp.diff(N, zeta, k) / h ** k
 
-        Md, Kd, Kd2 = _field_matrices(system, fld, shapes, dshape, n_amp)
+        Md, Kd, Kd2, Fd = _field_matrices(system, fld, shapes, dshape, n_amp)
 
         def integrate(expr):
             return sp.factor_terms(sp.expand(h * _integrate_01(expr.subs(x, x_e + h * zeta))))
@@ -254,6 +278,8 @@ def finite_elements(system: System) -> dict:
         if Kd2 is not None:
             Ke = Ke + Kd2.applyfunc(integrate)
         out[fld.name] = (Md.applyfunc(integrate), Ke)
+        if loads is not None and Fd is not None:
+            loads[fld.name] = Fd.applyfunc(integrate)
     return out
 
 

@@ -100,7 +100,9 @@ def _derive(cfg: Configuration) -> Derivation:
             ex_c = None
             if ex.waves:   # δ(λ), ε(λ) of an axial load: no closed-form complex parts
                 unavailable["zeros"] = ("the axially loaded beam's wavenumbers √(n/2 ± "
-                                        "√(n²/4 + λ⁴)) have no real/imaginary split here")
+                                        "√(n²/4 + λ⁴)) have no real/imaginary split here; "
+                                        "the Ritz models' zeros: --method fem or "
+                                        "assumed_modes")
             else:
                 ex_c = derive_exact(eom, basis="complex")   # for complex λ (zeros)
             functions += _exact_functions(system, ex, ex_c, P)
@@ -113,11 +115,17 @@ def _derive(cfg: Configuration) -> Derivation:
             functions.append(FunctionSpec("frequency", "ω²(λ) from the reference field equation.",
                                           [("lam", [lam_c]), P],
                                           [("omega2", sp.Matrix([omega2]))]))
-        for fname, (Me, Ke) in finite_elements(system).items():
+        loads = {}
+        for fname, (Me, Ke) in finite_elements(system, loads).items():
             functions.append(FunctionSpec(
                 f"fem_{fname}", f"Element of field {fname} on [x_e, x_e + h]: Me, Ke on "
                 "(coordinates, node a, node b).", [("x_e", [x_e]), ("h", [h]), P],
                 [("Me", Me), ("Ke", Ke)]))
+        for fname, Fe in loads.items():
+            functions.append(FunctionSpec(
+                f"fem_load_{fname}", f"Consistent load vector of a dead load on an element "
+                f"of field {fname}: Fe = −∂V₁/∂(coordinates, node a, node b).",
+                [("x_e", [x_e]), ("h", [h]), P], [("Fe", Fe)]))
         methods["fem"] = {"n": int(cfg.method_option("fem", "elements", 6))}
         if assumed_modes_apply(system) is None:
             am = assumed_modes(system, points, n_am)
@@ -126,6 +134,10 @@ def _derive(cfg: Configuration) -> Derivation:
                 "(coordinates, q1..qn).", [P],
                 [("M", am.mass), ("K", am.stiffness), ("B", am.input), ("C", am.outputs),
                  ("M_beam", am.beam_mass)]))
+            if am.load is not None:
+                functions.append(FunctionSpec(
+                    "assumed_modes_load", f"Dead-load vector F = −∂V₁/∂(coordinates, "
+                    f"q1..q{n_am}) of the assumed-mode model.", [P], [("F", am.load)]))
             methods["assumed_modes"] = {"n": int(cfg.method_option("assumed_modes", "modes", 4)),
                                         "max": n_am,
                                         "cantilever_roots": [float(r) for r in am.roots]}
@@ -135,6 +147,10 @@ def _derive(cfg: Configuration) -> Derivation:
         functions.append(_electrical_function(system, P))
     if cfg.scaling is not None:
         functions += _scaling_functions(cfg, names)
+    if system.has_load:
+        functions.append(FunctionSpec(
+            "static_load", "Dead loads on the point quantities: F_pq = −∂V₁/∂p.", [P],
+            [("F", points.loads)]))
     axial = _axial_scales(system, P)
     if axial is not None:
         functions.append(axial[0])
@@ -147,6 +163,8 @@ def _derive(cfg: Configuration) -> Derivation:
     meta = metadata(cfg, system, names, ex, methods, layout, unavailable=unavailable)
     if axial is not None:
         meta["axial"] = axial[1]
+    if system.has_load:
+        meta["static"] = _static_meta(methods, sorted(loads) if system.fields else [])
     return Derivation(cfg, names, psyms, system, eom, ex, am, points, functions, meta)
 
 
@@ -258,6 +276,17 @@ def _loaded_free_body(system, eom) -> bool:
         if fld.order == 4 and _axial_coefficient(feq, fld.func, feq.coeff(top), fld.length) != 0:
             return True
     return False
+
+
+def _static_meta(methods, fields) -> dict:
+    """The statics of a dead load: K q = F (Ritz methods; prescribed coordinates at rest);
+    ``fields``: those with an element load vector ``fem_load_<field>``."""
+    ritz = sorted(m for m in methods if m in ("fem", "assumed_modes", "lumped"))
+    return {"load": "dead (the weight: −∂V₁/∂q of V₁ = −∫ q y dx)", "methods": ritz,
+            "fem_fields": fields,
+            "unavailable": {m: "the boundary matrix holds the homogeneous solution only: a "
+                               "distributed load needs a particular solution (use fem or "
+                               "assumed_modes)" for m in ("exact", "system_modes")}}
 
 
 def _axial_scales(system, P):

@@ -1,9 +1,11 @@
-"""CLI verbs of the analysis modules: ``pzmap`` (pole–zero map of an exact transfer function)
-and ``maneuver`` (a configuration's named input profile, open loop or under rate feedback), and
+"""CLI verbs of the analysis modules: ``pzmap`` (pole–zero map of an exact transfer function),
+``static`` (the outputs under the dead loads: a beam's sag under its weight), ``maneuver``
+(a configuration's named input profile, open loop or under rate feedback), and
 ``simulate --maneuver NAME [--controller C]`` (:mod:`.maneuver_run`: the maneuver flown with a
 sampled regulator, loop open and closed, modal contributions, residual vibration).
 
     flexsym pzmap CONFIG [--output tip] [--input NAME] [-k K] [--zeta Z] [--out FILE.png] [--json]
+    flexsym static CONFIG [--set NAME] [--param NAME=VALUE] [--method fem|assumed_modes] [--json]
     flexsym maneuver CONFIG NAME [--method system_modes] [--modes N] [--zeta Z]
         [--feedback INPUT] [--rate OUTPUT=K ...] [--design OUTPUT:ZETA:MODE]
         [--residual OUTPUT] [--after S] [--out FILE.png] [--json]
@@ -19,7 +21,8 @@ from .errors import ConfigError
 
 
 def register(sub, common):
-    """Add the pzmap, maneuver and reduced verbs, and the maneuver options of ``simulate``."""
+    """Add the pzmap, maneuver, reduced and static verbs, and the maneuver options of
+    ``simulate``."""
     pz = sub.add_parser("pzmap", help="pole-zero map of an exact transfer function (s-plane)")
     common(pz)
     pz.add_argument("--output", default="tip", metavar="NAME")
@@ -47,6 +50,10 @@ def register(sub, common):
                     help="error band [w1/10, sqrt(w_M w_M+1)] covers the first M modes")
     ro.add_argument("--points", type=int, default=600)
     ro.add_argument("--out", default=None, help="folder for the PNG files")
+    st = sub.add_parser("static", help="static value of each output under the dead loads "
+                        "(the weight, assumption gravity), inputs at zero")
+    common(st)
+    st.set_defaults(method="fem")
     sim = sub.choices["simulate"]
     sim.add_argument("--maneuver", default=None, metavar="NAME",
                      help="fly the configuration's maneuver NAME (with --controller: loop open "
@@ -204,5 +211,23 @@ def cmd_reduced(args):
             print(f"{n:>3} " + " ".join(f"{errors[name][n]:>20.4g}" for name in errors))
 
 
+def cmd_static(args):
+    """``flexsym static``: K q = F of the dead loads by a Ritz method (default fem), each
+    output's static value (see :mod:`flexsym.runtime.static`)."""
+    from .cli import _model, _solve
+    from .static import static_response
+    model, values, p = _model(args)
+    y = _solve("static response", values, static_response, model, p)
+    units = {o: model.output_unit(o, args.set_name) for o in y}
+    if args.json:
+        print(json.dumps({"config": model.name, "method": model.method, "n": model.n,
+                          "params": values, "static": y, "units": units}))
+    else:
+        print(f"{model.name}: static response under the dead loads ({model.method}, "
+              f"n = {model.n})")
+        for o, v in y.items():
+            print(f"  {o:<20} {v:>16.9g} {units[o]}")
+
+
 COMMANDS = {"pzmap": cmd_pzmap, "maneuver": cmd_maneuver, "reduced": cmd_reduced,
-            "simulate": cmd_simulate}
+            "simulate": cmd_simulate, "static": cmd_static}

@@ -35,7 +35,8 @@ OPTION_HELP = {
     "convergence": "also run the friction regularisation convergence study (PNG)",
 }
 
-# {c}: a committed configuration; {m}, {mn}: one with maneuvers and its first maneuver
+# {c}: a committed configuration; {m}, {mn}: one with maneuvers and its first maneuver; {g}:
+# one whose beam can carry its weight (assumption gravity)
 EXAMPLES = {
     "generate": ["flexsym generate", "flexsym generate --check"],
     "eig": ["flexsym eig {c} -k 4", "flexsym eig {c} --method fem --modes 40 -k 4 --json"],
@@ -59,6 +60,8 @@ EXAMPLES = {
     "maneuver": ["flexsym maneuver {m} {mn} --modes 5 --zeta 0.002",
                  "flexsym maneuver {m} {mn} --out maneuver.png --json"],
     "docs": ["flexsym docs", "flexsym docs --out /tmp/site"],
+    "static": ["flexsym static {g} --assume gravity=true --json",
+               "flexsym static {g} --assume gravity=true --method assumed_modes --modes 12"],
     "reduced": ["flexsym reduced {c} --output tip --max-order 6 --out reduced/",
                 "flexsym reduced {c} --output hub --band-modes 2 --json"],
     "openloop": ["flexsym openloop {c} --set apparatus --assume motors=true --assume "
@@ -69,19 +72,21 @@ EXAMPLES = {
 
 
 def _names():
-    """{c}, {m}, {mn} of :data:`EXAMPLES` from the committed generated/ (metadata only)."""
+    """{c}, {m}, {mn}, {g} of :data:`EXAMPLES` from the committed generated/ (metadata only)."""
     import json
     from pathlib import Path
     root = Path(__file__).resolve().parents[1] / "generated"
     names = sorted(p.parent.name for p in root.glob("*/metadata.json"))
     c = names[0] if names else "CONFIG"
-    m, mn = c, "NAME"
+    m, mn, g = c, "NAME", None
     for n in names:
-        man = json.loads((root / n / "metadata.json").read_text()).get("maneuvers") or {}
-        if man:
+        meta = json.loads((root / n / "metadata.json").read_text())
+        man = meta.get("maneuvers") or {}
+        if man and mn == "NAME":
             m, mn = n, next(iter(man))
-            break
-    return {"c": c, "m": m, "mn": mn}
+        if g is None and "gravity" in meta.get("assumptions", {}):
+            g = n
+    return {"c": c, "m": m, "mn": mn, "g": g or c}
 
 
 def _subparsers(parser):

@@ -5,6 +5,12 @@ c the output's row of C), found as complex λ in the first quadrant: bracketed a
 arg λ = π/4 (where a beam's tip zeros lie) and arg λ = 0 (real zeros), then searched by complex
 Newton (AD derivative ∂/∂Re λ, analytic) from a polar grid of seeds; polished values are
 deduplicated.
+
+A Ritz model (assumed modes, FEM) has its own zeros, those of the truncated model: the finite
+eigenvalues μ = s² of the second-order Rosenbrock pencil det [[K + μM, −b], [c, 0]] = 0
+(prescribed coordinates imposed, as in its response), mapped to λ by λ^power = −μ/ω²(1) in the
+first quadrant. They are the only zeros where the exact complex split is not derived (an
+axially loaded beam's wavenumbers), and converge to the exact ones where it is (tests).
 """
 from __future__ import annotations
 
@@ -16,6 +22,8 @@ from .errors import ConfigError
 def zeros(model, output, k, p, input_index=0):
     """Transmission zeros of an output/input pair: roots of the bordered boundary matrix, complex λ
     sorted by modulus."""
+    if model.method not in ("exact", "system_modes"):
+        return ritz_zeros(model, output, k, p, input_index)
     why = model.meta["unavailable"].get("zeros")
     if why:
         raise ConfigError(f"{model.name}: zeros are not available ({why})")
@@ -75,6 +83,35 @@ def zeros(model, output, k, p, input_index=0):
         if abs(z.imag) < 1e-12 * abs(z):   # a real zero: drop the rounding-level imaginary part
             z = complex(z.real, 0.0)
         if all(abs(z - u) > 1e-8 * max(1, abs(z)) for u in uniq):
+            uniq.append(z)
+    return np.array(uniq[:k])
+
+
+def ritz_zeros(model, output, k, p, input_index=0):
+    """Zeros of a truncated (Ritz) model as complex λ, first quadrant, by modulus (see the
+    module docstring)."""
+    import scipy.linalg as sla
+    M, K, B, C = model.ritz(p)
+    oi, j = model.output_index(output), input_index
+    n = M.shape[0]
+    S = np.block([[K, -B[:, j:j + 1]], [C[oi:oi + 1], np.zeros((1, 1))]])
+    E = np.zeros_like(S)
+    E[:n, :n] = -M
+    scale = np.abs(S).max()
+    mu = sla.eigvals(S / scale, E / scale)
+    mu = mu[np.isfinite(mu)]
+    w2 = float(model.function("frequency")(1.0, p))
+    power = model.meta["lambda_power"] or 4
+    lam = []
+    for m in mu:
+        roots = np.roots([1.0] + [0.0] * (power - 1) + [complex(m) / w2])
+        lam += [complex(r.real, max(r.imag, 0.0)) for r in roots
+                if r.real > 1e-9 and r.imag >= -1e-9 * abs(r)]
+    lam = sorted((z if abs(z.imag) > 1e-9 * abs(z) else complex(z.real, 0.0) for z in lam),
+                 key=abs)
+    uniq = []
+    for z in lam:
+        if all(abs(z - u) > 1e-9 * abs(z) for u in uniq):
             uniq.append(z)
     return np.array(uniq[:k])
 

@@ -251,6 +251,34 @@ def test_zeros_unavailable_with_end_load():
     run = subprocess.run([FLEXSYM, "zeros", "loaded_beam", "--output", "tip_deflection"],
                          capture_output=True, text=True)
     assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1
+    assert "--method fem" in run.stderr
+
+
+def test_ritz_zeros_with_end_load(columns):
+    """The end-loaded beam's zeros by the Ritz pencil: at n = 0 FEM 60 equals the exact zeros
+    (complex Newton on the un-loaded model) to 5e-6; loaded (n = 1.5, −5) FEM 60 and 12 assumed
+    modes agree to 2e-5 and FEM 30 → 60 changes them by < 3e-5; compression lowers z₁,
+    tension raises it. Measured: FEM 60 vs exact 1e-6 (z₄), FEM vs AM 1e-5."""
+    exact = flexsym.load("loaded_beam", "exact", assumptions={"end_load": False})
+    z0 = exact.zeros("tip_deflection", 4)
+    fem = columns["free"].sibling("fem", 60)
+    assert np.allclose(fem.zeros("tip_deflection", 4, {"N": 0.0}), z0, rtol=5e-6)
+    am = columns["free"].sibling("assumed_modes", 12)
+    coarse = columns["free"].sibling("fem", 30)
+    first = {}
+    for n in (1.5, -5.0):
+        zf = fem.zeros("tip_deflection", 4, {"N": n})
+        assert np.allclose(am.zeros("tip_deflection", 4, {"N": n}), zf, rtol=2e-5)
+        assert np.allclose(coarse.zeros("tip_deflection", 4, {"N": n}), zf, rtol=3e-5)
+        first[n] = zf[0].real
+    assert first[1.5] < z0[0].real < first[-5.0]
+    run = subprocess.run([FLEXSYM, "zeros", "loaded_beam", "--output", "tip_deflection",
+                          "--method", "fem", "--param", "N=1.5", "--json"],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    import json
+    got = np.array(json.loads(run.stdout)["zeros"])[:, 0]
+    assert np.allclose(got, fem.zeros("tip_deflection", 4, {"N": 1.5}).real, rtol=1e-12)
 
 
 # -- spin-up: stiffened vs first-order kinematics ------------------------------------------

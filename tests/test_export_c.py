@@ -215,3 +215,21 @@ def test_harness_closed_loop_half_detects_mismatch(exported, tmp_path):
     replay = re.search(r"controller replay: .* max relative error ([0-9.e+-]+)", r.stdout)
     closed = re.search(r"closed loop with plant: .* max relative error ([0-9.e+-]+)", r.stdout)
     assert float(replay.group(1)) <= 1e-10 < float(closed.group(1))
+
+
+@pytest.mark.parametrize("method,n,controller", [
+    ("fem", 6, "pd"), pytest.param("assumed_modes", 4, "lqg", marks=pytest.mark.slow)])
+def test_export_c_on_a_stiffened_free_hub_plant(tmp_path, capsys, method, n, controller):
+    """Issue 10: a controller preset exported on spinup_beam with centrifugal stiffening and the
+    hub free under the torque (prescribed_hub = false): strict C99 build, the controller replay
+    and the closed loop with the exported (stiffened) plant to 1e-10."""
+    out = tmp_path / "c"
+    assert main(["export-c", "spinup_beam", "--assume", "prescribed_hub=false", "--assume",
+                 "centrifugal_stiffening=true", "--method", method, "--modes", str(n),
+                 "--controller", controller, "--out", str(out), "--prefix", "sb",
+                 "--steps", "200"]) == 0
+    capsys.readouterr()
+    r = _make(out, "check", CFLAGS=STRICT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    errs = [float(x) for x in re.findall(r"max relative error ([0-9.e+-]+)", r.stdout)]
+    assert "closed loop with plant" in r.stdout and len(errs) == 2 and max(errs) <= 1e-10

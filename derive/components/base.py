@@ -51,6 +51,11 @@ class Field:
     # second-order (axial-force) potential: part of V, kept apart so that the Ritz matrices of
     # a model without it are printed exactly as before (K = K₁ + K₂, each integrated alone)
     density_V2: sp.Expr = sp.Integer(0)
+    # linear potential (a dead load such as the weight, V₁ = −∫ q y dx): no part of the
+    # equations' homogeneous operator, it gives the load vector F = −∂V₁/∂q of the statics
+    density_V1: sp.Expr = sp.Integer(0)
+    point_V1: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
+                                                        "tip": sp.Integer(0)})
     point_T: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
                                                        "tip": sp.Integer(0)})
     point_V: dict = dc_field(default_factory=lambda: {"root": sp.Integer(0),
@@ -151,6 +156,7 @@ class System:
     ports: dict = dc_field(default_factory=dict)           # component name -> port data
     discrete_T: sp.Expr = sp.Integer(0)
     discrete_V: sp.Expr = sp.Integer(0)
+    discrete_V1: sp.Expr = sp.Integer(0)                   # linear potential (dead loads)
     inputs: dict = dc_field(default_factory=dict)          # name -> Input
     outputs: dict = dc_field(default_factory=dict)         # name -> Output
     identified: dict = dc_field(default_factory=dict)      # coordinate -> (Field, "root"|"tip")
@@ -176,6 +182,12 @@ class System:
     def has_beam(self) -> bool:
         """Whether the system has a bending (fourth-order) field."""
         return any(f.order == 4 for f in self.fields)
+
+    @property
+    def has_load(self) -> bool:
+        """Whether a dead load (a linear potential V₁: the weight) acts anywhere."""
+        return self.discrete_V1 != 0 or any(
+            f.density_V1 != 0 or any(v != 0 for v in f.point_V1.values()) for f in self.fields)
 
     def field_named(self, name) -> Field:
         """The field of a given name."""

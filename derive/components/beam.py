@@ -2,7 +2,7 @@
 the second-order (axial-force) effects of :mod:`derive.axial` as assumptions."""
 import sympy as sp
 
-from ..axial import axial_force, geometric_stiffness, rotating_kinetic
+from ..axial import axial_force, dead_load, geometric_stiffness, rotating_kinetic
 from .base import Component, Field, Input, Output, ParameterSpec, t, x
 
 
@@ -35,9 +35,17 @@ class EulerBernoulliBeam(Component):
       V gains −½ ∫ N w'² dx, EI w'''' + N w'' + ρA ẅ = 0, EI w'''(L) = −N w'(L);
     - ``pinned_tip``: a hinge at the tip, w(L) = 0 and w''(L) = 0 (with an end load the
       clamped–hinged column, buckling at NL²/EI = 20.19);
-    - ``gravity``: g along the axis (role ``gravity``, root → tip positive): the weight's axial
-      force N(x) = ρAg(L − x) (+ M g of a tip mass) in ½ ∫ N w'² dx; a standing cantilever
-      (g < 0) buckles under its own weight at ρA|g|L³/EI = 7.837 (Greenhill)."""
+    - ``gravity``: the gravity vector in the plane of bending, g along the axis (role
+      ``gravity``, root → tip positive) and g_n along the deflection (role
+      ``gravity_transverse``, the direction of +w). The axial part: the weight's axial force
+      N(x) = ρAg(L − x) (+ M g of a tip mass) in ½ ∫ N w'² dx; a standing cantilever (g < 0)
+      buckles under its own weight at ρA|g|L³/EI = 7.837 (Greenhill). The transverse part is a
+      dead load, the linear potential V₁ = −∫₀ᴸ ρA g_n y dx (− M g_n y(L) of a tip mass): it
+      adds the load q = ρA g_n to the field equation, EI w'''' − (N w')' = q in the statics, whose
+      cantilever solution (N = 0) is w(x) = q x²(6L² − 4Lx + x²)/(24EI) + P x²(3L − x)/(6EI),
+      P = M g_n (Timoshenko & Gere, *Mechanics of Materials*, App. G). With
+      ``centrifugal_stiffening`` gravity is constant in the rotating frame only along the hub
+      axis: flapwise bending, g = 0 (in-plane it is refused)."""
     type_name = "euler_bernoulli_beam"
     stage = 20
     roles = {"modulus": ParameterSpec("modulus", doc="Young's modulus E"),
@@ -52,7 +60,10 @@ class EulerBernoulliBeam(Component):
                                        doc="axial tip force N, compression positive"),
              "gravity": ParameterSpec("acceleration", "real",
                                       doc="gravity along the beam axis, root to tip (positive: "
-                                          "the beam hangs, in tension)")}
+                                          "the beam hangs, in tension)"),
+             "gravity_transverse": ParameterSpec("acceleration", "real",
+                                                 doc="gravity along the deflection +w (the "
+                                                     "weight sags the beam)")}
     options = {"section": ("round", ("round", "general"))}
     assumptions = {
         "rigid_beam": (False, "the beam does not bend: it adds its rigid inertia to the hub"),
@@ -64,9 +75,10 @@ class EulerBernoulliBeam(Component):
         "flapwise": (False, "the beam bends out of the plane of rotation (flapwise) instead "
                             "of in it"),
         "end_load": (False, "a dead axial force N at the tip (compression positive)"),
-        "gravity": (False, "gravity g along the beam axis (root to tip positive): its axial "
-                           "force N(x) = rho*A*g*(L - x) (+ M_tip*g) stiffens (g > 0) or softens "
-                           "the beam; the transverse component (sag) is not modelled"),
+        "gravity": (False, "gravity g along the beam axis (root to tip positive) and g_n "
+                           "along the deflection: the axial force N(x) = rho*A*g*(L - x) "
+                           "(+ M_tip*g) stiffens (g > 0) or softens the beam, the transverse "
+                           "weight rho*A*g_n (+ M_tip*g_n at the tip) sags it (flexsym static)"),
         "pinned_tip": (False, "the tip is hinged (w(L) = 0, free slope) instead of free"),
         "first_order_kinematics": (False, "with centrifugal_stiffening: drop the axial "
                                           "foreshortening (no geometric stiffness, softening "
@@ -92,7 +104,7 @@ class EulerBernoulliBeam(Component):
             return roles
         return (roles + ["rate"] * bool(assumptions.get("centrifugal_stiffening"))
                 + ["end_load"] * bool(assumptions.get("end_load"))
-                + ["gravity"] * bool(assumptions.get("gravity")))
+                + ["gravity", "gravity_transverse"] * bool(assumptions.get("gravity")))
 
     @classmethod
     def contribute(cls, system, sym, assumptions, decl):
@@ -129,16 +141,25 @@ class EulerBernoulliBeam(Component):
         if assumptions.get("end_load"):
             beam.density_V2 += geometric_stiffness(-sym["end_load"], w)
         gravity = sym["gravity"] if assumptions.get("gravity") else None
+        sag = sym["gravity_transverse"] if assumptions.get("gravity") else None
         if gravity is not None:      # axial weight ρA g on the foreshortening
+            if spin is not None and not flapwise:
+                raise ValueError("gravity with centrifugal_stiffening: in the plane of rotation "
+                                 "the weight turns with the frame (no steady load); bend "
+                                 "flapwise (gravity along the hub axis)")
             beam.density_V2 += geometric_stiffness(axial_force(rhoA * gravity, 0, L), w)
+            beam.density_V1 += dead_load(rhoA * sag, beam.frame_displacement(x) + w)
         system.fields.append(beam)
         system.ports[decl.name] = {"field": beam, "spin": spin, "flapwise": flapwise,
-                                   "gravity": gravity,
+                                   "gravity": gravity, "gravity_transverse": sag,
                                    "foreshortening": not assumptions.get(
                                        "first_order_kinematics"),
                                    "hub": (theta, offset), "section": (EI, rhoA, L),
                                    "axial": {"rate": decl.params.get("rate"),
                                              "end_load": decl.params.get("end_load"),
+                                             "gravity": decl.params.get("gravity"),
+                                             "gravity_transverse": decl.params.get(
+                                                 "gravity_transverse"),
                                              "radius": str(offset) if offset != 0 else None}}
 
     @classmethod

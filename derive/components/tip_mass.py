@@ -1,7 +1,7 @@
 """A rigid body at the beam tip: payload or tip mass (seed 000 App. E, seed 001)."""
 import sympy as sp
 
-from ..axial import geometric_stiffness, rotating_kinetic
+from ..axial import dead_load, geometric_stiffness, rotating_kinetic
 from .base import Component, ParameterSpec, t, x
 
 
@@ -34,6 +34,8 @@ class TipMass(Component):
             beam = port["field"]
             if port.get("gravity") is not None:     # its weight pulls on the beam's tip
                 beam.density_V2 += geometric_stiffness(M * port["gravity"], beam.func)
+                beam.point_V1["tip"] += dead_load(M * port["gravity_transverse"],
+                                                  beam.frame_displacement(x) + beam.func)
             if port.get("spin") is not None or port.get("flapwise"):
                 cls._on_rotating_beam(beam, port, M, J)
                 return

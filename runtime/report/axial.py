@@ -5,7 +5,8 @@ For any configuration whose beam declares a steady rate and/or an end load (meta
 rotating cantilever's frequencies vs the dimensionless rate γ = Ω√(ρAL⁴/EI) for hub-radius
 ratios δ = R/L, flapwise and in the plane of rotation, with the FEM / assumed-mode convergence
 study; the frequencies of the end-loaded beam vs n = NL²/EI up to buckling, free and hinged
-tip; the spin-up response with and without the foreshortening. Variants are the configuration's own assumptions, generated on demand. Nothing published
+tip; the spin-up response with and without the foreshortening; the static sag under the weight
+(assumption ``gravity``) by FEM and assumed modes against the cantilever's closed form. Variants are the configuration's own assumptions, generated on demand. Nothing published
 is typed in: every number is computed here.
 """
 from __future__ import annotations
@@ -252,5 +253,52 @@ def section_spinup(c: Context):
     return s
 
 
+# -- 5. static sag under the weight ---------------------------------------------------------
+SAG_FEM, SAG_AM, SAG_REFERENCE, SAG_TILT = (1, 2, 4, 8), (2, 3, 4, 6, 8, 12), 120, 30.0
+
+
+def section_static(c: Context):
+    """Static sag under the weight: FEM and assumed modes vs w(L) = qL⁴/(8EI) (beam held
+    horizontally), and with an axial component (beam inclined, in tension) against FEM."""
+    from ..static import static_response
+    g_ax, g_n = c.roles.get("gravity"), c.roles.get("gravity_transverse")
+    if not (g_ax and g_n):
+        return "## 5. Static sag\n\nThe beam declares no gravity roles.\n"
+    flags = dict(gravity=True, centrifugal_stiffening=False, prescribed_hub=True,
+                 end_load=False, pinned_tip=False, flapwise=False)
+    base = c.variant("fem", SAG_REFERENCE, **flags)
+    p = base.params()
+    EI, rhoA, L = c.scales(base, p)
+    g = float(dict(zip(base.parameter_names, p))[g_n]) or -9.81
+    tilt = np.radians(SAG_TILT)
+    cases = [("horizontal", {g_ax: 0.0, g_n: g}, g * rhoA * L ** 4 / (8 * EI)),
+             (f"inclined {SAG_TILT:g}° (tension)", {g_ax: abs(g) * np.sin(tilt),
+                                                    g_n: g * np.cos(tilt)}, None)]
+    s = ("## 5. Static sag under the weight (assumption `gravity`)\n\n"
+         "K q = F, F = −∂V₁/∂q of the weight's potential V₁ = −∫ρA gₙ y dx (generated "
+         "`fem_load_w`, `assumed_modes_load`), the hub held (`prescribed_hub`). Horizontal: "
+         "against the closed form w(L) = qL⁴/(8EI), q = ρA gₙ; Hermite elements with consistent "
+         "loads are exact at the nodes (errors at rounding, no rate). Inclined, the axial "
+         "weight's tension (geometric stiffness) reduces the sag; reference FEM with "
+         f"{SAG_REFERENCE} elements. Rate = slope of log error vs log n.\n\n")
+    rows = []
+    for label, over, closed in cases:
+        ref = closed if closed is not None else static_response(
+            base, base.params(over))["tip_deflection"]
+        rows.append([label, "reference", "closed form" if closed is not None
+                     else f"FEM {SAG_REFERENCE}", _g(ref, 9), "", ""])
+        for method, ns in (("fem", SAG_FEM), ("assumed_modes", SAG_AM)):
+            errs = []
+            for n in ns:
+                m = c.variant(method, n, **flags)
+                errs.append(abs(static_response(m, m.params(over))["tip_deflection"] / ref - 1))
+            rate = _rate(ns, errs)
+            rows += [[label, method, n, "", _g(e, 3), _g(rate, 3) if i == len(ns) - 1 and
+                      rate is not None else ""] for i, (n, e) in enumerate(zip(ns, errs))]
+    s += _table(["case", "method", "n", "w(L) [m]", "rel. error", "rate"], rows)
+    return s
+
+
 SECTIONS = [("Rotating cantilever", section_rotating), ("Convergence", section_convergence),
-            ("End load", section_end_load), ("Spin-up", section_spinup)]
+            ("End load", section_end_load), ("Spin-up", section_spinup),
+            ("Static sag", section_static)]
