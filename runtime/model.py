@@ -304,7 +304,11 @@ class Model:
         return np.sqrt(np.clip(w2[:k], 0.0, None))
 
     def ritz(self, p):
-        """(M, K, B, C) numpy arrays of the assumed-mode, FEM or lumped model at p."""
+        """(M, K, B, C) numpy arrays of the assumed-mode, FEM or lumped model at p (galerkin:
+        linearised about its reference motion, :func:`.motion_linear.ritz`)."""
+        if self.method == "galerkin":
+            from .motion_linear import ritz
+            return ritz(self, p)
         M, K, B, C = self._ritz_free(p)
         M, K, B = prescribe(M, K, B, self.meta["fem"].get("prescribed", []))
         return M, K, B, C

@@ -63,6 +63,7 @@ class Motion:
             if not 1 <= int(k) <= nmax[d]:
                 raise ConfigError(f"{d}: functions per direction must be 1..{nmax[d]}")
         coords = self.meta["coordinates"]
+        self.n = max(int(k) for k in want.values())
         self.active = [i for i, c in enumerate(coords)
                        if c["kind"] == "joint" or c["index"] < int(want[c["direction"]])]
         self.names = [coords[i]["name"] for i in self.active]

@@ -164,9 +164,10 @@ def cmd_static(args):
         else:
             vals[o["name"]] = float(y[k])
             k += 1
+    units = {o["name"]: o["unit"] for o in model.meta["motion"]["outputs"]}
     if args.json:
-        print(json.dumps({"config": model.name, "method": "galerkin", "params": values,
-                          "outputs": vals}))
+        print(json.dumps({"config": model.name, "method": "galerkin", "n": motion.n,
+                          "params": values, "static": vals, "units": units}))
     else:
         for n, v in vals.items():
             print(f"{n:>16} {v:>16.8e}")

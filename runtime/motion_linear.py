@@ -64,3 +64,28 @@ def modes(M, C, K, rigid_tol=1e-6):
     zeta = (-s[osc].real / np.abs(s[osc]))[order]
     return {"omega": w, "zeta": zeta, "zero": int(zero.sum()), "divergent": int(div.sum()),
             "divergent_rates": np.sort(s[div].real)}
+
+
+def ritz(model, p):
+    """(M, K, B, C) of the linearised galerkin model in the coordinates the constraint allows
+    (δq = Z δξ): B = Zᵀ Q, C the rows ∂y/∂q Z of the declared outputs about the reference; a
+    multiplier output (the contact force) has a feedthrough from the inputs in the linear
+    model and is left out (a zero row)."""
+    import casadi as ca
+    from .motion import Motion
+    motion = Motion(model)
+    M, C, K, info = linearize(motion, p)
+    e = motion.expressions(p)
+    f = ca.Function("rows", [e["q"], e["qd"]], [ca.jacobian(e["y"], e["q"]), e["Q"]])
+    dy, Q = (np.asarray(a) for a in f(info["q0"], info["qd0"]))
+    keep = [motion.names.index(n) for n in info["names"]]
+    Z = info.get("Z", np.eye(len(keep)))
+    B = Z.T @ Q[keep, :]
+    rows, k = [], 0
+    for o in model.meta["motion"]["outputs"]:
+        if o["multiplier"] is not None:
+            rows.append(np.zeros(Z.shape[1]))
+        else:
+            rows.append(dy[k, keep] @ Z)
+            k += 1
+    return M, K, B, np.array(rows)

@@ -19,8 +19,9 @@ import flexsym
 def report_families() -> dict:
     """Report families by source paper: (sections, context). A configuration names its family
     with ``report = "..."`` (metadata.json ``report``)."""
-    from . import axial, craig1990, kural_ozkaya2001, proof_mass_actuator
+    from . import axial, craig1990, hu_ulsoy1994, kural_ozkaya2001, proof_mass_actuator
     return {"axial": (axial.SECTIONS, axial.Context),
+            "hu_ulsoy1994": (hu_ulsoy1994.SECTIONS, hu_ulsoy1994.Context),
             "craig1990": (craig1990.SECTIONS, craig1990.Context),
             "kural_ozkaya2001": (kural_ozkaya2001.SECTIONS, kural_ozkaya2001.Context),
             "proof_mass_actuator": (proof_mass_actuator.SECTIONS,

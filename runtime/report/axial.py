@@ -5,7 +5,8 @@ For any configuration whose beam declares a steady rate and/or an end load (meta
 rotating cantilever's frequencies vs the dimensionless rate γ = Ω√(ρAL⁴/EI) for hub-radius
 ratios δ = R/L, flapwise and in the plane of rotation, with the FEM / assumed-mode convergence
 study; the frequencies of the end-loaded beam vs n = NL²/EI up to buckling, free and hinged
-tip; the spin-up response with and without the foreshortening. Variants are the configuration's own assumptions, generated on demand. Nothing published
+tip; the spin-up response with and without the foreshortening; the static sag under the weight
+(assumption ``gravity``) by FEM and assumed modes against the cantilever's closed form. Variants are the configuration's own assumptions, generated on demand. Nothing published
 is typed in: every number is computed here.
 """
 from __future__ import annotations
@@ -252,5 +253,114 @@ def section_spinup(c: Context):
     return s
 
 
+def section_large_motion(c: Context):
+    """The spin-up by the large-motion model (derive/motion.py: the hub angle large, the
+    deflection to second order): the hub angle prescribed, and a free hub under the torque
+    that would spin the rigid arm along the same profile, with and without the
+    foreshortening."""
+    if "galerkin" not in c.model("fem", 4).meta["methods"] or not c.roles.get("rate"):
+        return ""
+    import casadi as ca
+    from ..motion import Motion
+    from ..motion_run import simulate
+    from ..varying import spinup_profile
+    _rate, rate_ddot = spinup_profile(SPINUP_RATE, SPINUP_PERIOD)
+    t = np.linspace(0.0, SPINUP_HORIZON, int(10 * SPINUP_HORIZON) + 1)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    rows, peak = [], None
+    for ax, prescribed in zip(axes, (True, False)):
+        for label, first in (("stiffened (second order)", False),
+                             ("first-order kinematics", True)):
+            m = c.variant("galerkin", None, centrifugal_stiffening=True,
+                          prescribed_hub=prescribed, flapwise=False, end_load=False,
+                          pinned_tip=False, first_order_kinematics=first)
+            mo = Motion(m)
+            p = m.params()
+            k = mo.index(next(cd["name"] for cd in m.meta["motion"]["coordinates"]
+                              if cd["kind"] == "joint"))
+            if prescribed:
+                gain = 1.0
+            else:     # the rigid arm's inertia about the axis, M_θθ at rest
+                e = mo.expressions(p)
+                gain = float(ca.Function("M", [e["q"]], [e["M"]])(np.zeros(len(mo.names)))[k, k])
+            c.progress(f"  large-motion spin-up, {'prescribed' if prescribed else 'free'} "
+                       f"hub, {label}")
+            r = simulate(mo, t, p, signal=lambda tau: [gain * rate_ddot(tau)], rtol=1e-8,
+                         atol=1e-10)
+            names = [o["name"] for o in m.meta["motion"]["outputs"]]
+            tip = r["y"][:, names.index("tip_deflection")]
+            ax.plot(r["t"], tip, label=label)
+            end = r["diverged_at"]
+            rows.append(["prescribed θ(t)" if prescribed else f"free hub, τ = {gain:.4g}·θ̈(t)",
+                         label, float(np.abs(tip).max()),
+                         "diverged (solver stopped) at %.4g s" % end if end else
+                         f"{float(r['qd'][-1, k]):.4g}"])
+            peak = peak or float(np.abs(tip).max())
+        ax.set(xlabel="t [s]", title="hub angle prescribed" if prescribed else
+               "free hub under torque")
+        ax.set_ylim(-3 * peak, 3 * peak)
+        ax.legend(loc="upper left")
+    axes[0].set_ylabel("tip deflection w(L) [m] (rotating frame)")
+    fig.suptitle("Spin-up, large-motion model (4 clamped–free functions, cvodes)")
+    fig.tight_layout()
+    fig.savefig(c.out / "spinup_large_motion.png", dpi=110)
+    plt.close(fig)
+    return ("## 4b. Spin-up by the large-motion model\n\n"
+            "The nonlinear equations (the hub angle large, Coriolis and centrifugal terms of "
+            "the deflection kept): the hub angle prescribed along the profile above, and a "
+            "free hub driven by the torque J_eff·θ̈(t) with J_eff the rigid arm's inertia "
+            "about the axis (M_θθ at rest), with and without the foreshortening.\n\n"
+            "![large-motion spin-up](spinup_large_motion.png)\n\n"
+            + _table(["hub", "model", "max abs w(L) [m]", "final hub rate [rad/s]"], rows))
+
+
+# -- 5. static sag under the weight ---------------------------------------------------------
+SAG_FEM, SAG_AM, SAG_REFERENCE, SAG_TILT = (1, 2, 4, 8), (2, 3, 4, 6, 8, 12), 120, 30.0
+
+
+def section_static(c: Context):
+    """Static sag under the weight: FEM and assumed modes vs w(L) = qL⁴/(8EI) (beam held
+    horizontally), and with an axial component (beam inclined, in tension) against FEM."""
+    from ..static import static_response
+    g_ax, g_n = c.roles.get("gravity"), c.roles.get("gravity_transverse")
+    if not (g_ax and g_n):
+        return "## 5. Static sag\n\nThe beam declares no gravity roles.\n"
+    flags = dict(gravity=True, centrifugal_stiffening=False, prescribed_hub=True,
+                 end_load=False, pinned_tip=False, flapwise=False)
+    base = c.variant("fem", SAG_REFERENCE, **flags)
+    p = base.params()
+    EI, rhoA, L = c.scales(base, p)
+    g = float(dict(zip(base.parameter_names, p))[g_n]) or -9.81
+    tilt = np.radians(SAG_TILT)
+    cases = [("horizontal", {g_ax: 0.0, g_n: g}, g * rhoA * L ** 4 / (8 * EI)),
+             (f"inclined {SAG_TILT:g}° (tension)", {g_ax: abs(g) * np.sin(tilt),
+                                                    g_n: g * np.cos(tilt)}, None)]
+    s = ("## 5. Static sag under the weight (assumption `gravity`)\n\n"
+         "K q = F, F = −∂V₁/∂q of the weight's potential V₁ = −∫ρA gₙ y dx (generated "
+         "`fem_load_w`, `assumed_modes_load`), the hub held (`prescribed_hub`). Horizontal: "
+         "against the closed form w(L) = qL⁴/(8EI), q = ρA gₙ; Hermite elements with consistent "
+         "loads are exact at the nodes (errors at rounding, no rate). Inclined, the axial "
+         "weight's tension (geometric stiffness) reduces the sag; reference FEM with "
+         f"{SAG_REFERENCE} elements. Rate = slope of log error vs log n.\n\n")
+    rows = []
+    for label, over, closed in cases:
+        ref = closed if closed is not None else static_response(
+            base, base.params(over))["tip_deflection"]
+        rows.append([label, "reference", "closed form" if closed is not None
+                     else f"FEM {SAG_REFERENCE}", _g(ref, 9), "", ""])
+        for method, ns in (("fem", SAG_FEM), ("assumed_modes", SAG_AM)):
+            errs = []
+            for n in ns:
+                m = c.variant(method, n, **flags)
+                errs.append(abs(static_response(m, m.params(over))["tip_deflection"] / ref - 1))
+            rate = _rate(ns, errs)
+            rows += [[label, method, n, "", _g(e, 3), _g(rate, 3) if i == len(ns) - 1 and
+                      rate is not None else ""] for i, (n, e) in enumerate(zip(ns, errs))]
+    s += _table(["case", "method", "n", "w(L) [m]", "rel. error", "rate"], rows)
+    return s
+
+
 SECTIONS = [("Rotating cantilever", section_rotating), ("Convergence", section_convergence),
-            ("End load", section_end_load), ("Spin-up", section_spinup)]
+            ("End load", section_end_load), ("Spin-up", section_spinup),
+            ("Large-motion spin-up", section_large_motion),
+            ("Static sag", section_static)]
