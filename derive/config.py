@@ -199,6 +199,29 @@ class Configuration:
                     names.append(comp.params[role])
         return names
 
+    def enabling_assumptions(self) -> dict[str, list[str]]:
+        """The assumption changes that would use each parameter the active assumptions do not.
+
+        Returns
+        -------
+        dict
+            ``{parameter: ["flag=true", ...]}``, sorted, for every declared parameter outside
+            :attr:`parameters`: the single assumption changes (``flag=true|false``) under
+            which it enters the parameter vector; an empty list when no single change does.
+        """
+        from dataclasses import replace
+        active = set(self.parameters)
+        found = {n: [] for n in sorted(self.param_specs) if n not in active}
+        for flag, value in sorted(self.assumptions.items()):
+            other = replace(self, assumptions={**self.assumptions, flag: not value})
+            try:
+                names = set(other.parameters)
+            except ConfigError:           # a combination the components do not support
+                continue
+            for n in sorted(names & set(found)):
+                found[n].append(f"{flag}={'false' if value else 'true'}")
+        return found
+
     def method_option(self, method: str, key: str, default):
         """A method's option (e.g. fem elements) from ``[methods]``, else its default."""
         return self.methods.get(method, {}).get(key, default)
@@ -234,6 +257,7 @@ class Configuration:
                 "parameters": [{"name": n, "kind": self.param_specs[n].kind,
                                 "constraint": self.param_specs[n].constraint} for n in names],
                 "all_parameters": sorted(self.param_specs),
+                "parameter_assumptions": self.enabling_assumptions(),
                 "groups": [{"name": g.name, "constraint": g.constraint}
                            for g in (self.scaling.groups if self.scaling else ())],
                 "parameter_sets": {k: {"values": {n: v for n, (v, _u) in t.items()},

@@ -46,6 +46,8 @@ def metadata(cfg, system, names, exact, methods, layout, unavailable) -> dict:
         "parameters": [{"name": n, "kind": specs[n].kind, "constraint": specs[n].constraint,
                         "doc": specs[n].doc} for n in names],
         "all_parameters": sorted(specs),
+        # parameters outside the vector: the assumption changes that would use them
+        "parameter_assumptions": cfg.enabling_assumptions(),
         "parameter_sets": sets,
         "default_set": cfg.default_set,
         "groups": groups,

@@ -20,14 +20,15 @@ import json
 import os
 import sys
 import tempfile
+import warnings
 
 import numpy as np
 
 from . import cli_args, options
 from .cli_args import (_model, _one_line, _output, _overrides, _point,
                        _progress, _solve)
-from .errors import BuildError, ConfigError, SolverError
-from .files import prepare_out_dir, prepare_out_file, save_figure_atomic
+from .errors import BuildError, ConfigError, SolverError, UnusedParameterWarning
+from .files import prepare_out_dir, prepare_out_file
 
 
 
@@ -48,6 +49,9 @@ def _common(sp):
                     help="override a parameter (repeatable)")
     sp.add_argument("--assume", action="append", default=[], metavar="FLAG=true|false",
                     help="override an assumption (repeatable)")
+    sp.add_argument("--strict", action="store_true",
+                    help="a --param the active assumptions do not use is an error (exit 2) "
+                         "instead of a warning")
     sp.add_argument("--method", default="exact",
                     choices=["exact", "assumed_modes", "system_modes", "fem", "lumped"])
     sp.add_argument("--modes", type=int, default=None,
@@ -107,6 +111,9 @@ def build_parser():
     r.add_argument("config")
     r.add_argument("--out", default=None)
     r.add_argument("--force", action="store_true", help="replace the --out folder as a whole")
+    r.add_argument("--html", action="store_true",
+                   help="also write report.html beside report.md (tables as <table>, the "
+                        "PNG figures by relative path)")
     for extension in _extensions():
         extension.register(sub, _common)
     for verb, verb_parser in sub.choices.items():   # one set of range checks for every verb
@@ -134,9 +141,13 @@ def cmd_eig(args):
     else:
         lam = _solve("eigenvalues", values, model.eigenvalues, args.k, p)
         omega = model.omega(lam, p)
+    scale, key, label, note = cli_args.frequency_scale(model, args.set_name, p)
     result = {"config": model.name, "method": args.method, "params": values,
-              "lambda": [None if np.isnan(v) else v for v in lam.tolist()],
-              "omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()}
+              "lambda": [None if np.isnan(v) else v for v in lam.tolist()]}
+    if note:                                  # a dimensionless set: ω̄, no Hz
+        result.update({key: (omega / scale).tolist(), "frequency": note})
+    else:
+        result.update({"omega": omega.tolist(), "hz": (omega / 2 / np.pi).tolist()})
     if args.verify:
         if args.method not in ("exact", "system_modes"):
             raise ConfigError("--verify applies to the exact roots (method exact or system_modes)")
@@ -150,10 +161,11 @@ def cmd_eig(args):
         if args.verify:
             print("root count verified against FEM" if result["verified"] else "ROOT COUNT MISMATCH")
         print(f"{model.name} ({args.method}{'' if args.method == 'exact' else ', n = %d' % model.n})")
-        if model.is_dimensionless(args.set_name):   # ω in units of the set's time scale
-            print(f"{'mode':>4} {'lambda':>14} {'omega [1/time]':>16}   (dimensionless set)")
-            for i, (l, w) in enumerate(zip(lam, omega), 1):
-                print(f"{i:>4} {l:>14.8f} {w:>16.6f}")
+        if note:
+            print(f"({note})")
+            print(f"{'mode':>4} {'lambda':>14} {label:>16}")
+            for i, (l, w) in enumerate(zip(lam, omega / scale), 1):
+                print(f"{i:>4} {l:>14.8f} {w:>16.8g}")
         else:
             print(f"{'mode':>4} {'lambda':>14} {'omega [rad/s]':>16} {'f [Hz]':>14}")
             for i, (l, w) in enumerate(zip(lam, omega), 1):
@@ -180,14 +192,19 @@ def cmd_modes(args):
     args.method = "system_modes"
     model, values, p = _model(args)
     modes = _solve("mode shapes", values, model.mode_shapes, args.k, p)
-    rows = [{"lambda": md.lam, "omega": md.omega, "phi0": md.phi0, "dphi0": md.dphi0,
+    scale, key, label, note = cli_args.frequency_scale(model, args.set_name, p)
+    rows = [{"lambda": md.lam, key: md.omega / scale, "phi0": md.phi0, "dphi0": md.dphi0,
              "phiL": md.phiL} for md in modes]
     if args.json:
-        print(json.dumps({"config": model.name, "modes": rows}))
+        print(json.dumps({"config": model.name, "modes": rows,
+                          **({"frequency": note} if note else {})}))
     else:
-        print(f"{'mode':>4} {'lambda':>12} {'omega':>12} {'phi(0)':>12} {'phi_x(0)':>12} {'phi(L)':>12}")
+        if note:
+            print(f"({note})")
+        print(f"{'mode':>4} {'lambda':>12} {label:>14} {'phi(0)':>12} {'phi_x(0)':>12} "
+              f"{'phi(L)':>12}")
         for i, r in enumerate(rows):
-            print(f"{i:>4} {r['lambda']:>12.6f} {r['omega']:>12.4f} {r['phi0']:>12.6g} "
+            print(f"{i:>4} {r['lambda']:>12.6f} {r[key]:>14.6g} {r['phi0']:>12.6g} "
                   f"{r['dphi0']:>12.6g} {r['phiL']:>12.6g}")
 
 
@@ -270,6 +287,9 @@ def cmd_report(args):
             write_report(name, stage, progress=_progress)
         except RuntimeError as exc:      # sections failed; the report was still written
             failed = exc
+        if args.html:
+            from .report.html import write_html
+            write_html(os.path.join(stage, "report.md"))
         move_into(stage, out, force=args.force)
     finally:
         import shutil
@@ -284,9 +304,27 @@ COMMANDS = {"eig": cmd_eig, "zeros": cmd_zeros, "modes": cmd_modes, "bode": cmd_
             "simulate": cmd_simulate, "generate": cmd_generate, "report": cmd_report}
 
 
+def _one_line_warnings(show):
+    """``warnings.showwarning`` that prints an :class:`UnusedParameterWarning` as one line on
+    stderr and hands any other warning to ``show``."""
+    def _show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, UnusedParameterWarning):
+            print(f"flexsym: warning: {message}", file=sys.stderr, flush=True)
+        else:
+            show(message, category, filename, lineno, file, line)
+    return _show
+
+
 def main(argv=None) -> int:
     """Run the CLI on ``argv``; returns the exit status (0 ok, 1 failed check or solver, 2 bad
     input)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", UnusedParameterWarning)
+        warnings.showwarning = _one_line_warnings(warnings.showwarning)
+        return _main(argv)
+
+
+def _main(argv):
     try:
         args = build_parser().parse_args(argv)
         options.check_args(args)

@@ -105,17 +105,13 @@ def cmd_maneuver(args):
     output = args.residual or model.outputs[0]
     amp, t, y = maneuver.residual(model, args.name, A, B, C, output, args.after, args.dt)
     if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(7, 4))
+        from . import plots
+        fig, ax = plots.figure(size=(7, 4))
         ax.plot(t, y)
         ax.set_xlabel("t [s]")
         ax.set_ylabel(f"{output} [{model.output_unit(output)}]")
         ax.set_title(f"{model.name}: maneuver {args.name}")
-        ax.grid(True, alpha=0.3)
-        fig.savefig(args.out, dpi=110, bbox_inches="tight")
-        plt.close(fig)
+        plots.save(fig, args.out)
     gains_named = {model.outputs[i]: K for i, K in gains.items()}
     if args.json:
         print(json.dumps({"config": model.name, "maneuver": args.name, "output": output,

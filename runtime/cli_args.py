@@ -50,9 +50,11 @@ def _model(args):
     assume = _assumptions(args.assume) or None
     if needs_generation(args.config, assume):    # validate before deriving anything
         from ..templates.ondemand import check_parameters
-        check_parameters(args.config, assume, args.set_name, _overrides(args.param))
+        check_parameters(args.config, assume, args.set_name, _overrides(args.param),
+                         strict=getattr(args, "strict", False))
     model = Model(args.config, args.method, args.modes, args.backend, assume, progress=_progress)
-    values = model.resolve_parameters(args.set_name, _overrides(args.param))
+    values = model.resolve_parameters(args.set_name, _overrides(args.param),
+                                      strict=getattr(args, "strict", False))
     from .electromechanical import linear_note
     if linear_note(model) and getattr(args, "verb", None) not in ("simulate", "openloop"):
         _progress(f"linear analysis: {linear_note(model)} (simulate includes them)")
@@ -142,3 +144,34 @@ def version() -> str:
         return f"flexsym {_v('flexsym')}"
     except PackageNotFoundError:
         return "flexsym (not installed)"
+
+
+def frequency_scale(model, set_name, p):
+    """How the natural frequencies of a set are printed.
+
+    Parameters
+    ----------
+    model : flexsym.runtime.model.Model
+    set_name : str or None
+        The parameter set (None: the configuration's default).
+    p : (n_p,) array
+        The parameter vector.
+
+    Returns
+    -------
+    tuple
+        ``(scale, key, label, note)``: a physical set gives ``(1, "omega", "omega [rad/s]",
+        None)`` (Hz beside it); a dimensionless set gives ω̄ = ω/ω_ref with ω_ref = ω at
+        λ = 1 of the reference field (a beam: √(EI/(ρA L⁴)), so ω̄ = λ²), key ``omega_bar``,
+        label ``omega_bar [-]`` and a one-line note defining it (no Hz: there is no time unit).
+    """
+    power = model.meta.get("lambda_power")
+    if not (power and model.is_dimensionless(set_name)):
+        return 1.0, "omega", "omega [rad/s]", None
+    scale = float(np.ravel(model.omega(np.array([1.0]), p))[0])
+    field = model.meta.get("reference_field") or "the reference field"
+    ref = "sqrt(EI/(rho A L^4))" if power == 4 else "its wave speed / length"
+    note = (f"dimensionless set: omega_bar = omega/omega_ref, omega_ref = {ref} of the field "
+            f"{field} (omega at lambda = 1), so omega_bar = lambda^{power // 2:g}; no Hz (no "
+            "time unit)")
+    return scale, "omega_bar", "omega_bar [-]", note

@@ -47,7 +47,8 @@ EXAMPLES = {
                  "flexsym simulate {m} --maneuver {mn} --zeta 0.002 --out run.png"],
     "sweep": ["flexsym sweep {c} --vary L=0.5:4:20", "flexsym sweep {c} --vary E=1e6:1e8:30:log "
               "--out sweep/"],
-    "report": ["flexsym report {c} --out report/{c}", "flexsym report {m} --out report/{m}"],
+    "report": ["flexsym report {c} --out report/{c}",
+               "flexsym report {m} --out report/{m} --html"],
     "closed-loop": ["flexsym closed-loop {c} --controller pd --out cl/",
                     "flexsym closed-loop {m} --controller pma_velocity --maneuver {mn}"],
     "tune": ["flexsym tune {c} --controller pd_tip_slew --objective ise_tip --save t.toml",

@@ -81,24 +81,18 @@ def cmd_simulate(args):
 
 
 def _plot(out, model, t, y, U, cols, set_name):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .files import save_figure_atomic
+    from . import plots
     n = len(model.outputs) + 1
-    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(7, 1.8 * n + 1))
+    fig, axes = plots.figure(n, 1, sharex=True, size=(7, 1.8 * n + 1))
     for ax, name, col in zip(axes, model.outputs, y.T):
         ax.plot(t, col)
         ax.set_ylabel(f"{name} [{model.output_unit(name, set_name)}]")
-        ax.grid(alpha=0.3)
     for j in cols:
         axes[-1].step(t, U[:, j], where="post", label=model.inputs[j])
     name = model.inputs[cols[0]]
     axes[-1].set_ylabel(f"input [{model.input_unit(name, set_name)}]")
-    axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
-    axes[-1].grid(alpha=0.3)
+    plots.legend(axes[-1])
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title(f"{model.name}: time response ({model.method}"
                       + (f", n = {model.n}" if model.n else "") + ")")
-    save_figure_atomic(fig, out, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    plots.save(fig, out)

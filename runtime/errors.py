@@ -18,3 +18,8 @@ class BuildError(RuntimeError):
 
 
 IDENTIFIER_PATTERN = r"[A-Za-z][A-Za-z0-9_]{0,31}"
+
+
+class UnusedParameterWarning(UserWarning):
+    """A parameter value the active assumptions do not use (it has no effect); the CLI prints
+    it as one line on stderr, ``--strict`` makes it a :class:`ConfigError`."""

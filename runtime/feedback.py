@@ -68,17 +68,15 @@ def root_locus(A, B, C, input_index, gains: dict, scales):
 
 def plot_root_locus(path, loci, scales, title="Root locus", limit=None):
     """PNG of the closed-loop poles as the gain scale grows (colour: scale)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 5))
+    from . import plots
+    fig, ax = plots.figure(size=(7, 5))
     n = min(len(ev) for ev in loci)
     pts = np.array([ev[:n] for ev in loci])
     shown = [k for k in range(n) if limit is None or abs(pts[0, k]) <= limit]
     for k in shown:
         sc = ax.scatter(pts[:, k].real, pts[:, k].imag, c=scales, s=10, cmap="viridis")
     ax.plot(pts[0, shown].real, pts[0, shown].imag, "kx", label="open loop")
-    fig.colorbar(sc, ax=ax, label="gain / design gain")
+    fig.colorbar(sc, ax=ax, label="gain / design gain [-]")
     if limit is not None:
         ax.set_ylim(0, limit)
     finish_s_plane(fig, ax, path, title)

@@ -100,19 +100,16 @@ def modal_contributions(model, P, traj, output):
 
 def plot(path, run_: ManeuverRun, model, title):
     """Tip deflection open/closed and, for modal models, the modal contributions (PNG)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .files import save_figure_atomic
+    from . import plots
     panels = 2 if run_.contributions else 1
-    fig, axes = plt.subplots(panels + 1, 1, sharex=True, figsize=(7.5, 3.0 * (panels + 1)))
+    fig, axes = plots.figure(panels + 1, 1, sharex=True, size=(7.5, 3.0 * (panels + 1)))
     unit = model.output_unit(run_.output)
     ax = axes[0]
     ax.plot(run_.t, run_.open.output(run_.output), label="loop open (actuator passive)")
     ax.plot(run_.t, run_.closed.output(run_.output), label="loop closed")
     ax.axvline(run_.t_end, color="k", lw=0.6, ls=":")
     ax.set_ylabel(f"{run_.output} [{unit}]")
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    plots.legend(ax)
     if run_.contributions:
         omega = run_.mode_frequencies
         for k, which in enumerate(("open", "closed")):
@@ -123,12 +120,10 @@ def plot(path, run_: ManeuverRun, model, title):
                 axes[1].plot(run_.t, phi[:, j], ls="-" if which == "open" else "--",
                              color=f"C{j % 10}", label=f"mode {j + 1}{w}, {which}")
         axes[1].set_ylabel(f"modal contribution φₙ [{unit}]")
-        axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        axes[1].set_title("largest modal contributions (solid: open, dashed: closed)")
+        plots.legend(axes[1])
     axes[-1].step(run_.t, run_.closed.u, where="post", color="C1")
     axes[-1].set_ylabel(f"{run_.actuator} (loop closed) [{model.input_unit(run_.actuator)}]")
-    for a in axes:
-        a.grid(alpha=0.3)
     axes[0].set_title(title)
     axes[-1].set_xlabel("t [s]")
-    save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    plots.save(fig, path)

@@ -156,9 +156,10 @@ class Model:
         scale, not rad/s)."""
         return self._parameters.is_dimensionless(set_name)
 
-    def resolve_parameters(self, set_name=None, overrides=None) -> dict:
-        """Validated parameter values {name: value} of a set with overrides (strings/numbers)."""
-        return self._parameters.resolve(set_name, overrides)
+    def resolve_parameters(self, set_name=None, overrides=None, strict=False) -> dict:
+        """Validated parameter values {name: value} of a set with overrides (strings/numbers);
+        an override the active assumptions do not use warns (``strict``: raises ConfigError)."""
+        return self._parameters.resolve(set_name, overrides, strict)
 
     def groups(self, set_name=None, overrides=None) -> dict:
         """The dimensionless groups of a set (configurations that declare them)."""

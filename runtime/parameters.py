@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ConfigError, UnusedParameterWarning
 
 NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)",
                     re.IGNORECASE)
@@ -81,10 +82,40 @@ class Parameters:
         g = np.asarray(self._to_groups(p), float).ravel()
         return dict(zip(self.groups, map(float, g)))
 
-    def resolve(self, set_name=None, overrides=None) -> dict:
-        """{name: value} of the active parameters: a set plus overrides (strings or numbers)."""
+    def unused_message(self, key: str) -> str:
+        """Why ``key`` (a declared parameter outside the vector) has no effect, in one line."""
+        flags = self.meta.get("parameter_assumptions", {}).get(key)
+        where = (f"it is used with {' or '.join(flags)}" if flags else
+                 "no single assumption change uses it")
+        return (f"parameter {key!r} is not used by {self.meta['config']} under these "
+                f"assumptions ({where})")
+
+    def drop_unused(self, overrides=None, strict=False) -> dict:
+        """``overrides`` without the declared parameters the active assumptions do not use.
+
+        Each dropped name is an :class:`UnusedParameterWarning` naming the assumption that
+        would use it, or with ``strict`` a :class:`ConfigError`.
+        """
+        out = {}
+        for key, raw in dict(overrides or {}).items():
+            if (key not in self.specs and key not in self.groups
+                    and key in self.meta["all_parameters"]):
+                if strict:
+                    raise ConfigError(self.unused_message(key))
+                warnings.warn(self.unused_message(key) + "; ignored", UnusedParameterWarning,
+                              stacklevel=3)
+                continue
+            out[key] = raw
+        return out
+
+    def resolve(self, set_name=None, overrides=None, strict=False) -> dict:
+        """{name: value} of the active parameters: a set plus overrides (strings or numbers).
+
+        A declared parameter the active assumptions do not use is a warning and ignored
+        (``strict``: a :class:`ConfigError`); an undeclared name is always an error.
+        """
         set_name, values = self._set(set_name)
-        overrides = dict(overrides or {})
+        overrides = self.drop_unused(overrides, strict)
         group_over = {k: overrides.pop(k) for k in list(overrides) if k in self.groups}
         if group_over or self.is_dimensionless(set_name):
             if overrides:
@@ -100,9 +131,6 @@ class Parameters:
             values = dict(zip(self.names, map(float, p)))
         for key, raw in overrides.items():
             if key not in self.specs:
-                if key in self.meta["all_parameters"]:
-                    raise ConfigError(f"parameter {key!r} is not used by {self.meta['config']} "
-                                      f"under these assumptions (its component is off)")
                 raise ConfigError(f"unknown parameter {key!r} for {self.meta['config']} "
                                   f"(known: {', '.join(self.names + self.groups)})")
             values[key] = parse_number(key, raw)

@@ -35,27 +35,24 @@ def pole_zero(model, output, input=None, k=4, params=None, zeta=0.0):
 
 
 def plot(path, maps: dict, title: str = "Pole-zero map"):
-    """Write a PNG: ``maps`` = {label: (poles, zeros)}, one marker colour per label."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 5))
-    for (label, (poles, zeros)), colour in zip(maps.items(), ("C0", "C3", "C2", "C1")):
-        ax.plot(poles.real, poles.imag, "x", color=colour, ms=8, label=f"poles, {label}")
-        ax.plot(zeros.real, zeros.imag, "o", mfc="none", color=colour, ms=8,
-                label=f"zeros, {label}")
-    ax.axhline(0, color="k", lw=0.5)
-    finish_s_plane(fig, ax, path, title)
+    """Write a PNG: ``maps`` = {label: (poles, zeros)}, one marker colour per label; left the
+    whole map, right a zoom on the lightly damped poles (real parts on their own scale)."""
+    from . import plots
+    fig, (ax, zoom) = plots.figure(1, 2, size=(11, 4.6))
+    for a in (ax, zoom):
+        for (label, (poles, zeros)), colour in zip(maps.items(), ("C0", "C3", "C2", "C1")):
+            a.plot(poles.real, poles.imag, "x", color=colour, ms=8, label=f"poles, {label}")
+            a.plot(zeros.real, zeros.imag, "o", mfc="none", color=colour, ms=8,
+                   label=f"zeros, {label}")
+    plots.s_plane(ax, title)
+    plots.s_zoom(zoom, np.concatenate([pz[0] for pz in maps.values()]))
+    plots.legend(zoom)
+    plots.save(fig, path)
 
 
 def finish_s_plane(fig, ax, path, title):
-    """Axes of the s-plane (units), title, grid, legend; write the PNG and close."""
-    import matplotlib.pyplot as plt
-    ax.axvline(0, color="k", lw=0.5)
-    ax.set_xlabel("Real axis [1/s]")
-    ax.set_ylabel("Imaginary axis [rad/s]")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    """Axes of the s-plane (units), title, legend outside; write the PNG and close."""
+    from . import plots
+    plots.s_plane(ax, title)
+    plots.legend(ax)
+    plots.save(fig, path)

@@ -6,14 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .files import save_figure_atomic
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+from . import plots
 
 
 def _axis_label(name, units):
@@ -23,15 +16,14 @@ def _axis_label(name, units):
 
 def sweep_png(path, res, log_axes, units=None):
     """λ₁..λ_k against the swept parameter (1-D), or λ₁ as colour over a 2-D grid."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plots.figure(size=(7, 4.5))
     if len(res.names) == 1:
         for i in range(res.sorted.shape[1]):
             ax.plot(res.values, res.sorted[:, i], "-", lw=1.2, label=f"λ{i + 1}")
         ax.set_xscale("log" if log_axes[0] else "linear")
         ax.set_ylabel("λ [-]")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        ax.set_title(f"first {res.sorted.shape[1]} roots λ vs {res.names[0]}")
+        plots.legend(ax)
     else:
         a, b = np.unique(res.points[:, 0]), np.unique(res.points[:, 1])
         z = res.sorted[:, 0].reshape(len(a), len(b), -1)[:, :, 0]
@@ -40,19 +32,18 @@ def sweep_png(path, res, log_axes, units=None):
         ax.set_xscale("log" if log_axes[1] else "linear")
         ax.set_yscale("log" if log_axes[0] else "linear")
         ax.set_ylabel(_axis_label(res.names[0], units))
-        if len(res.names) > 2:
-            ax.set_title(f"first {len(a) * len(b)} points of the grid")
+        ax.set_title(f"λ₁ over the ({res.names[0]}, {res.names[1]}) grid"
+                     + (f" (first {len(a) * len(b)} points)" if len(res.names) > 2 else ""))
     ax.set_xlabel(_axis_label(res.names[-1], units))
-    save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    plots.log_ticks(ax)
+    plots.save(fig, path)
 
 
 def histogram_png(path, values, ok, quantity, unit, title):
     """One histogram per mode of ``values`` (n, k) over the rows with ``ok``, with the 5 %,
     50 % and 95 % quantiles marked; x axis ``quantity [unit]``."""
-    plt = _plt()
     k = values.shape[1]
-    fig, axes = plt.subplots(k, 1, figsize=(7, 1.9 * k + 0.6), squeeze=False)
+    fig, axes = plots.figure(k, 1, size=(7, 1.9 * k + 0.6), squeeze=False)
     for i, ax in enumerate(axes[:, 0]):
         v = values[ok, i]
         ax.hist(v, bins=min(60, max(10, int(np.sqrt(v.size)))), color="0.6",
@@ -63,9 +54,6 @@ def histogram_png(path, values, ok, quantity, unit, title):
                            label=f"{round(q * 100)} % quantile")
         ax.set_xlabel(f"{quantity}{i + 1} [{unit}]")
         ax.set_ylabel("count [-]")
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-        ax.grid(alpha=0.3)
-    axes[0, 0].set_title(title, fontsize=9)
-    fig.tight_layout()
-    save_figure_atomic(fig, path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+        plots.legend(ax)
+    axes[0, 0].set_title(title)
+    plots.save(fig, path)

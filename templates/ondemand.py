@@ -36,8 +36,29 @@ def artifacts(config, assumptions=None, progress=None) -> Path:
     return folder
 
 
-def check_parameters(config, assumptions=None, set_name=None, overrides=None) -> None:
+def check_parameters(config, assumptions=None, set_name=None, overrides=None,
+                     strict=False) -> None:
     """Validate a parameter choice against the configuration before anything is generated
-    (a bad value is a one-line error in seconds, not after a derivation)."""
+    (a bad value is a one-line error in seconds, not after a derivation).
+
+    Parameters
+    ----------
+    config : str
+        Configuration name or TOML path.
+    assumptions : dict, optional
+        Assumption overrides ``{flag: bool}``.
+    set_name : str, optional
+        Parameter set (default: the configuration's).
+    overrides : dict, optional
+        ``{name: value}`` (strings or numbers).
+    strict : bool
+        A parameter the assumptions do not use is an error; otherwise it is left to the
+        runtime's warning (given once, after generation).
+    """
+    import warnings
     from ..derive.config import load_config
-    load_config(str(config), assumptions).resolve_parameters(set_name, overrides)
+    from ..runtime.errors import UnusedParameterWarning
+    contract = load_config(str(config), assumptions).parameter_contract()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnusedParameterWarning)
+        contract.resolve(set_name, overrides, strict)

@@ -60,3 +60,47 @@ def test_every_verb_and_option_has_help_and_examples():
     with pytest.raises(SystemExit) as exc:
         main(["--version"])
     assert exc.value.code == 0
+
+
+def _cli(*argv):
+    return subprocess.run([sys.executable, "-m", "flexsym.runtime.cli", *argv],
+                          capture_output=True, text=True)
+
+
+def test_unused_parameter_is_a_one_line_warning_or_with_strict_an_error():
+    r = _cli("eig", "hub_beam", "--param", "M_tip=0.01", "-k", "2", "--json")
+    assert r.returncode == 0
+    lines = [ln for ln in r.stderr.splitlines() if "warning" in ln]
+    assert len(lines) == 1 and "'M_tip'" in lines[0] and "tip_mass=true" in lines[0]
+    plain = json.loads(run("eig", "hub_beam", "-k", "2", "--json"))
+    assert json.loads(r.stdout)["lambda"] == plain["lambda"]          # and it had no effect
+    r = _cli("eig", "hub_beam", "--param", "M_tip=0.01", "-k", "2", "--strict")
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1 and "tip_mass=true" in r.stderr
+    r = _cli("eig", "hub_beam", "--param", "no_such=1", "-k", "2")     # unknown: always an error
+    assert r.returncode == 2
+
+
+def test_unused_parameter_warns_in_python():
+    import flexsym
+    from flexsym.runtime.errors import ConfigError, UnusedParameterWarning
+    m = flexsym.load("hub_beam")
+    with pytest.warns(UnusedParameterWarning, match="tip_mass=true"):
+        p = m.params({"M_tip": 1.0})
+    assert list(p) == list(m.params())
+    with pytest.raises(ConfigError, match="M_tip"):
+        m.resolve_parameters(overrides={"M_tip": 1.0}, strict=True)
+
+
+def test_dimensionless_set_prints_dimensionless_frequencies():
+    text = run("eig", "rotor_shaft_hub_beam", "--set", "table2", "-k", "2")
+    assert "omega_bar [-]" in text and "Hz" not in text.replace("no Hz", "")
+    assert "rad/s" not in text
+    out = json.loads(run("eig", "rotor_shaft_hub_beam", "--set", "table2", "-k", "2", "--json"))
+    assert "hz" not in out and "omega" not in out
+    assert out["omega_bar"] == pytest.approx([lam ** 2 for lam in out["lambda"]], rel=1e-9)
+    modes = json.loads(run("modes", "rotor_shaft_hub_beam", "--set", "table2", "-k", "1",
+                           "--json"))
+    assert "omega_bar" in modes["modes"][1] and "frequency" in modes
+    lab = json.loads(run("eig", "rotor_shaft_hub_beam", "--set", "lab", "-k", "1", "--json"))
+    assert {"omega", "hz"} <= set(lab)

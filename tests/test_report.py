@@ -152,3 +152,28 @@ def test_hub_beam_rig_report_sections(tmp_path, monkeypatch):
     for png in ("openloop_sine.png", "openloop_triangle.png", "friction_convergence.png",
                 "reduced_bode.png", "reduced_error.png", "rig_slew.png"):
         assert (tmp_path / png).stat().st_size > 5000, png
+
+
+def test_driveline_report_renders_to_html(driveline_report):
+    """report.html: every Markdown table a <table>, every figure by its relative path."""
+    from flexsym.runtime.report.html import write_html
+    out, md = driveline_report
+    page = write_html(out / "report.md").read_text()
+    assert page.startswith("<!DOCTYPE html>") and "<h1>" in page
+    tables = len(re.findall(r"^\|(?:-+\|)+$", md, flags=re.M))
+    assert page.count("<table>") == tables > 0
+    srcs = re.findall(r'<img src="([^"]+)"', page)
+    assert srcs and all(not s.startswith("/") and (out / s).is_file() for s in srcs)
+
+
+def test_report_cli_html(tmp_path, monkeypatch, capsys):
+    from flexsym.runtime import cli
+
+    def section(c):
+        return "## t\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n![f](f.png)\n"
+    monkeypatch.setattr(report, "report_families", lambda: {
+        "craig1990": ([("t", section)], lambda *a: object())})
+    assert cli.main(["report", "hub_beam", "--out", str(tmp_path / "r"), "--html"]) == 0
+    page = (tmp_path / "r" / "report.html").read_text()
+    assert "<table>" in page and "<td>1</td>" in page and '<img src="f.png"' in page
+    assert (tmp_path / "r" / "report.md").is_file()

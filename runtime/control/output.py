@@ -117,12 +117,10 @@ def write_toml(path, ctrl: Controller, gains: dict, reference: dict):
 
 def plot_slews(path, P, series, title, outputs=None):
     """Tip, hub and command vs time; ``outputs``: a regulator's fed-back outputs instead."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .. import plots
     if outputs:
-        return _plot_regulation(path, P, series, title, outputs, plt)
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 7))
+        return _plot_regulation(path, P, series, title, outputs)
+    fig, axes = plots.figure(3, 1, sharex=True, size=(7, 7))
     for label, tr in series:
         axes[0].plot(tr.t, tr.output(P.tip or P.hub), label=label)
         axes[1].plot(tr.t, tr.output(P.hub), label=label)
@@ -137,17 +135,17 @@ def plot_slews(path, P, series, title, outputs=None):
                               (f"command {', '.join(P.command)} [{m.input_unit(P.command[0])}]"
                                if m.electrical_states else f"torque [{m.unit_of('torque')}]")]):
         ax.set_ylabel(lab)
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+    plots.legend(axes[0])
     axes[0].set_title(title)
     axes[-1].set_xlabel("t [s]")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    plots.save(fig, path)
 
 
-def _plot_regulation(path, P, series, title, outputs, plt):
+def _plot_regulation(path, P, series, title, outputs):
+    from .. import plots
     m = P.model
-    fig, axes = plt.subplots(len(outputs) + 1, 1, sharex=True, figsize=(7, 2.4 * len(outputs) + 2.4))
+    fig, axes = plots.figure(len(outputs) + 1, 1, sharex=True,
+                             size=(7, 2.4 * len(outputs) + 2.4))
     for label, tr in series:
         for ax, o in zip(axes, outputs):
             ax.plot(tr.t, tr.output(o), label=label)
@@ -155,13 +153,10 @@ def _plot_regulation(path, P, series, title, outputs, plt):
     for ax, o in zip(axes, outputs):
         ax.set_ylabel(f"{o} [{m.output_unit(o)}]")
     axes[-1].set_ylabel(f"{P.actuator} [{m.input_unit(P.actuator)}]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper right")
+    plots.legend(axes[0])
     axes[0].set_title(title)
     axes[-1].set_xlabel("t [s]")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def plot_poles(path, cl0, cl1, ts=None):

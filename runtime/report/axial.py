@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from .. import plots  # noqa: E402
 
 from ..errors import ConfigError  # noqa: E402
 from .context import BaseContext  # noqa: E402
@@ -96,7 +94,7 @@ def section_rotating(c: Context):
          "force N(x) = ρAΩ²∫ₓᴸ(R + s)ds; in the plane of rotation also the softening −ρAΩ²w "
          f"(`flapwise = false`). FEM, {FEM_PLOT} Hermite elements (the exact method does not "
          "apply: N varies along x).\n\n")
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    fig, axs = plots.figure(1, 2, size=(11, 4.5), sharey=True)
     rows = []
     for ax, (label, flap) in zip(axs, DIRECTIONS):
         fem = c.rotating("fem", FEM_PLOT, flap)
@@ -106,15 +104,12 @@ def section_rotating(c: Context):
             for i in range(K):
                 ax.plot(GAMMAS, lam[:, i], ["-", "--", ":"][i], color=f"C{_deltas(c).index(delta)}",
                         label=f"δ = {delta:g}" if i == 0 else None)
-        ax.set(title=label, xlabel="γ", ylabel="ω̄")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.set(title=label, xlabel="γ = Ω√(ρAL⁴/EI) [-]", ylabel="ω̄ = ω√(ρAL⁴/EI) [-]")
         for g in TABLE_GAMMAS:
             rows.append([label, g] + list(c.rotating_bar(fem, g, 0.0)))
+    plots.legend(axs[1])
     fig.suptitle("Rotating cantilever: first three frequencies (modes 1–3: solid, dashed, dotted)")
-    fig.tight_layout()
-    fig.savefig(c.out / "rotating_frequencies.png", dpi=110)
-    plt.close(fig)
+    plots.save(fig, c.out / "rotating_frequencies.png")
     s += "![rotating](rotating_frequencies.png)\n\nδ = 0:\n\n"
     s += _table(["bending", "γ"] + [f"ω̄{i + 1}" for i in range(K)], rows)
     s += ("\nIn the plane of rotation ω̄² = ω̄²_flap − γ² mode by mode (the softening shifts "
@@ -177,7 +172,7 @@ def section_end_load(c: Context):
          "at buckling; the buckling load is estimated by extrapolating λ₁⁴, linear in n there, "
          "to zero.\n\n")
     ncr = _critical_loads()
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, axs = plots.figure(1, 2, size=(11, 4.5))
     rows = []
     for ax, tip in zip(axs, ("free", "hinged")):
         m = c.variant("exact", None, end_load=True, centrifugal_stiffening=False,
@@ -189,18 +184,16 @@ def section_end_load(c: Context):
         lam = np.array([m.eigenvalues(K, {c.roles["end_load"]: n * EI / L ** 2}) for n in ns])
         for i in range(K):
             ax.plot(ns, lam[:, i], label=f"λ{i + 1}")
-        ax.axvline(ncr[tip], color="k", lw=0.8, ls=":")
-        ax.set(title=f"{tip} tip", xlabel="n = NL²/EI", ylabel="λ")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.axvline(ncr[tip], color="k", lw=0.8, ls=":", label="n_cr (buckling)")
+        ax.set(title=f"{tip} tip", xlabel="end load n = NL²/EI [-]", ylabel="λ [-]")
+        plots.legend(ax)
         near = ns[-2:], lam[-2:, 0] ** 4
         est = near[0][0] - near[1][0] * (near[0][1] - near[0][0]) / (near[1][1] - near[1][0])
         slope = (m.eigenvalues(1, {c.roles["end_load"]: 1e-3 * EI / L ** 2})[0] ** 4
                  - m.eigenvalues(1, {c.roles["end_load"]: -1e-3 * EI / L ** 2})[0] ** 4) / 2e-3
         rows.append([tip, ncr[tip], est, _g(est / ncr[tip] - 1, 3), lam[0, 0], slope])
-    fig.tight_layout()
-    fig.savefig(c.out / "end_load.png", dpi=110)
-    plt.close(fig)
+    fig.suptitle("Frequencies vs a dead axial end load (compression positive)")
+    plots.save(fig, c.out / "end_load.png")
     s += "![end load](end_load.png)\n\n"
     s += _table(["tip", "n_cr (theory)", "n_cr (λ₁⁴ → 0)", "rel. diff", "λ₁ at n = −10",
                  "dλ₁⁴/dn at n = 0"], rows)
@@ -226,7 +219,7 @@ def section_spinup(c: Context):
          "`first_order_kinematics = true` drops the foreshortening: the softening −ρAθ̇²w is "
          "left alone, and once θ̇ exceeds the first clamped frequency the deflection "
          "diverges.\n\n")
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plots.figure(size=(8, 4.5))
     rows = []
     for label, first in (("stiffened (second order)", False), ("first-order kinematics", True)):
         m = c.variant("assumed_modes", SPINUP_MODES, centrifugal_stiffening=True,
@@ -235,18 +228,17 @@ def section_spinup(c: Context):
         c.progress(f"  spin-up, {label}")
         tt, y = simulate_varying(m, t, lambda tau: {c.roles["rate"]: rate_dot(tau)},
                                  lambda tau: [rate_ddot(tau)])
-        tip = y[:, m.outputs.index("tip_deflection")] if "tip_deflection" in m.outputs \
-            else y[:, m.meta["sign_output"]]
+        name = "tip_deflection" if "tip_deflection" in m.outputs \
+            else m.outputs[m.meta["sign_output"]]
+        tip, c_unit = y[:, m.outputs.index(name)], m.output_unit(name)
         ax.plot(tt, tip, label=label)
         rows.append([label, float(np.abs(tip).max()), float(tip[-1])])
     peak = rows[0][1]
     ax.set_ylim(-3 * peak, 3 * peak)      # the stiffened response's scale; the other leaves it
-    ax.set(xlabel="t [s]", ylabel="tip deflection w(L) (rotating frame)", title="Spin-up")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(c.out / "spinup.png", dpi=110)
-    plt.close(fig)
+    ax.set(xlabel="t [s]", ylabel=f"tip deflection w(L), rotating frame [{c_unit}]",
+           title=f"Spin-up to Ω_s = {SPINUP_RATE:g} rad/s in T = {SPINUP_PERIOD:g} s")
+    plots.legend(ax)
+    plots.save(fig, c.out / "spinup.png")
     s += "![spin-up](spinup.png)\n\n"
     s += _table(["model", "max abs w(L)", f"w(L) at t = {SPINUP_HORIZON:g} s"], rows)
     return s

@@ -9,11 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-
+from .. import plots
 from .context import BaseContext  # noqa: E402
 from .tables import _g, _hz, _rate, _table, load_reference_matrices  # noqa: E402
 
@@ -214,29 +210,30 @@ def section_convergence(c: Context):
         for i in range(kk):
             e[i] = abs(lam[i] - ex[i]) / ex[i]
         am_err[n] = e
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, axs = plots.figure(1, 2, size=(11, 4.6))
     for i in range(k):
         axs[0].loglog(fem_ns, [fem_err[n][i] for n in fem_ns], "o-", label=f"λ{i + 1}")
         nn = [n for n in am_ns if am_err[n][i] is not None]
         axs[1].loglog(nn, [max(am_err[n][i], 1e-17) for n in nn], "s-", label=f"λ{i + 1}")
-    # reference slope n⁻⁴ (h⁴: cubic Hermite elements), through λ1's first FEM error
-    e0 = fem_err[fem_ns[0]][0]
-    axs[0].loglog(fem_ns, [e0 * (fem_ns[0] / n) ** 4 for n in fem_ns], "k--", lw=0.8,
-                  label="∝ n⁻⁴ (h⁴)")
-    axs[0].set(title="FEM (Hermite elements)", xlabel="elements n", ylabel="relative error of λ")
-    axs[1].set(title="Assumed (cantilever) modes", xlabel="modes n",
-               ylabel="relative error of λ")
-    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator, ScalarFormatter
+    # reference slopes through λ1's first error: n⁻⁴ (h⁴, cubic Hermite elements) and, for
+    # the assumed modes, the observed rate of λ1 rounded to an integer
+    plots.reference_slope(axs[0], fem_ns, fem_err[fem_ns[0]][0], 4,
+                          label="reference slope n⁻⁴ (h⁴)")
+    am_rate = _rate(am_ns, [am_err[n][0] for n in am_ns])
+    seen = [n for n in am_ns if am_err[n][0] is not None and am_err[n][0] > 1e-12]
+    if am_rate is not None and round(-am_rate) > 0 and seen:    # through λ1's last point
+        plots.reference_slope(axs[1], seen[::-1], am_err[seen[-1]][0], round(-am_rate),
+                              label=f"reference slope n{plots.superscript(-round(-am_rate))} "
+                                    "(λ1's rate)")
+    axs[0].set(title="FEM (Hermite elements)", xlabel="elements n [-]",
+               ylabel="relative error of λ [-]")
+    axs[1].set(title="Assumed (cantilever) modes", xlabel="modes n [-]",
+               ylabel="relative error of λ [-]")
     for a, ticks in zip(axs, (fem_ns, [1, 2, 3, 4, 6, 8, 12])):
-        a.xaxis.set_major_locator(FixedLocator(ticks))
-        a.xaxis.set_major_formatter(ScalarFormatter())
-        a.xaxis.set_minor_locator(NullLocator())
-        a.xaxis.set_minor_formatter(NullFormatter())
-        a.grid(True, which="both", alpha=0.3)
-        a.legend(loc="lower left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(c.out / "convergence.png", dpi=110)
-    plt.close(fig)
+        plots.fixed_ticks(a, ticks)
+        plots.legend(a)
+    fig.suptitle("Convergence of the first roots λ against the exact ones")
+    plots.save(fig, c.out / "convergence.png")
     s = "## 4. Convergence of λ1..λ4 (relative error vs exact)\n\n![convergence](convergence.png)\n\n"
     s += "FEM:\n\n" + _table(["n"] + [f"λ{i + 1}" for i in range(k)],
                              [[str(n)] + [_g(fem_err[n][i], 3) for i in range(k)]
@@ -269,21 +266,18 @@ def section_step(c: Context):
         _, y, _ = m.simulate(1.0, t, params=c.p)
         res[name] = y
     ref = res["system modes, 30 (reference)"]
-    fig, axs = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-    ith, itip = runs["assumed modes, 4"].outputs.index("theta"), \
-        runs["assumed modes, 4"].outputs.index("tip")
+    fig, axs = plots.figure(2, 1, size=(8, 6.5), sharex=True)
+    m4 = runs["assumed modes, 4"]
+    ith, itip = m4.outputs.index("theta"), m4.outputs.index("tip")
     for name, y in res.items():
         ls = "-" if "reference" in name else "--"
         axs[0].plot(t * 1e3, y[:, itip], ls, label=name)
         axs[1].plot(t * 1e3, y[:, ith], ls, label=name)
-    axs[0].set(ylabel="tip y(L) (in)", title="Unit step torque (1 lbf·in)")
-    axs[1].set(ylabel="hub angle θ (rad)", xlabel="t (ms)")
-    for a in axs:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(c.out / "step.png", dpi=110)
-    plt.close(fig)
+    axs[0].set(ylabel=f"tip y(L) [{m4.output_unit('tip')}]",
+               title=f"Unit step torque (1 {m4.input_unit(m4.inputs[0])})")
+    axs[1].set(ylabel=f"hub angle θ [{m4.output_unit('theta')}]", xlabel="t [ms]")
+    plots.legend(axs[0])
+    plots.save(fig, c.out / "step.png")
     early = t <= 0.005 + 1e-12
     rows = []
     for name, y in res.items():
@@ -311,26 +305,27 @@ def section_bode(c: Context):
     w = np.logspace(0, 4, 800)
     models = {"exact": c.exact, "system modes, 4": c.model("system_modes", 4),
               "assumed modes, 4": c.model("assumed_modes", 4), "FEM, 6 elements": c.model("fem", 6)}
-    fig, axs = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    fig, axs = plots.figure(2, 2, size=(11, 6.5), sharex=True)
     rows = []
+    ex = c.exact
+    u_unit = ex.input_unit(ex.inputs[0])
     for name, m in models.items():
         ls = "-" if name == "exact" else "--"
         db = {}
-        for ax, out in zip(axs, ("theta", "tip")):
+        for col, out in enumerate(("theta", "tip")):
             h = m.frequency_response(w, output=out, params=c.p)
             db[out] = 20 * np.log10(np.abs(h) + 1e-300)
-            ax.semilogx(w, db[out], ls, lw=1, label=name)
+            plots.bode_axes(axs[0, col], axs[1, col], w, h, name, ls=ls, lw=1)
         rows.append([name] + [db[o][i] for o in ("theta", "tip") for i in (0, 399, 799)])
-    axs[0].set(ylabel="|θ/u| (dB)", title="Frequency response")
-    axs[1].set(ylabel="|y(L)/u| (dB)", xlabel="ω (rad/s)")
-    for a in axs:
-        a.grid(True, which="both", alpha=0.3)
-        a.legend(fontsize=8)
-        a.set_ylim(-200, 40)
-    fig.tight_layout()
-    fig.savefig(c.out / "bode.png", dpi=110)
-    plt.close(fig)
-    s = "## 6. Bode magnitude (ω = 10⁰..10⁴ rad/s, 800 points, undamped)\n\n![bode](bode.png)\n\n"
+    for col, (out, sym) in enumerate((("theta", "θ/u"), ("tip", "y(L)/u"))):
+        axs[0, col].set(ylabel=f"|{sym}| [dB re 1 {ex.output_unit(out)}/({u_unit})]",
+                        title=f"{sym}: magnitude and phase", ylim=(-200, 40))
+        axs[1, col].set(ylabel=f"phase of {sym} [deg]", xlabel="ω [rad/s]")
+    plots.legend(axs[0, 1])
+    fig.suptitle("Frequency response (undamped: the phase jumps by 180° at each pole and zero)")
+    plots.save(fig, c.out / "bode.png")
+    s = ("## 6. Bode magnitude and phase (ω = 10⁰..10⁴ rad/s, 800 points, undamped)\n\n"
+         "![bode](bode.png)\n\n")
     s += _table(["model"] + [f"{o} dB @ {_g(w[i], 4)} rad/s" for o in ("θ/u", "y(L)/u")
                              for i in (0, 399, 799)], rows)
     return s

@@ -7,10 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
+from .. import plots
 from .tables import _g, _hz, _table  # noqa: E402
 
 
@@ -21,27 +18,27 @@ def section_sweeps(c):
     cant = getattr(c, "lam_cantilever", None)
     f_cant = _hz(m, (cant if cant is not None else m.zeros("theta", 1, p).real)[0], p)[0]
     s = "## 7. Fundamental frequency vs disk radius and inertia\n\n"
-    sweeps = {"R": (np.linspace(0.5, 30.0, 40), "disk radius R (in)", "fundamental_vs_R.png",
-                    False),
-              "J": (np.logspace(-2, 2, 40), "disk inertia J (lbf·in·s²)", "fundamental_vs_J.png",
-                    True)}
+    units = m.parameter_units()
+    sweeps = {"R": (np.linspace(0.5, 30.0, 40), f"disk radius R [{units.get('R') or '-'}]",
+                    "fundamental_vs_R.png", False),
+              "J": (np.logspace(-2, 2, 40), f"disk inertia J [{units.get('J') or '-'}]",
+                    "fundamental_vs_J.png", True)}
     for name, (vals, label, png, logx) in sweeps.items():
         c.progress(f"  sweep {name}: {len(vals)} points")
         f = np.empty(len(vals))
         for i, v in enumerate(vals):
             pv = m.params({name: float(v)})
             f[i] = _hz(m, m.eigenvalues(1, pv), pv)[0]
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        fig, ax = plots.figure(size=(8, 4.2))
         (ax.semilogx if logx else ax.plot)(vals, f, "o-", ms=3, label="first system frequency")
         ax.axhline(f_cant, color="k", ls="--", label=f"cantilever fundamental ({f_cant:.4g} Hz)")
         ax.axvline(p[list(m.parameter_names).index(name)], color="gray", ls=":",
                    label=f"Appendix A {name}")
-        ax.set(xlabel=label, ylabel="Hz", title=f"Fundamental frequency vs {name}")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(c.out / png, dpi=110)
-        plt.close(fig)
+        ax.set(xlabel=label, ylabel="first system frequency f₁ [Hz]",
+               title=f"Fundamental frequency vs {name}")
+        plots.log_ticks(ax, "x")
+        plots.legend(ax)
+        plots.save(fig, c.out / png)
         idx = np.unique(np.r_[0, np.arange(0, len(vals), 8), len(vals) - 1])
         s += f"![{name}]({png})\n\n" + _table([label, "first system frequency (Hz)",
                                                "ratio to cantilever"],

@@ -11,9 +11,7 @@ import math
 
 import numpy as np
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from .. import plots  # noqa: E402
 
 
 from .context import BaseContext  # noqa: E402
@@ -93,15 +91,19 @@ def section_table1(c: Context):
         lumped.append(w * P["L_s"] * math.sqrt(P["rho_s"] / P["G"]))
     exact1, lumped = np.array(exact1), np.array(lumped)
     err = (lumped - exact1) / exact1 * 100
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax, ae) = plots.figure(2, 1, sharex=True, size=(8, 6),
+                                 gridspec_kw={"height_ratios": [2, 1]})
     ax.semilogx(TABLE1_MU, exact1, "o-", label="distributed shaft (exact η₁)")
     ax.semilogx(TABLE1_MU, lumped, "s--", label="lumped shaft (η̃)")
-    ax.set(xlabel="μ = J_s / J_D", ylabel="η", title="First torsional eigenvalue: lumped vs distributed")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(c.out / "table1_lumped.png", dpi=110)
-    plt.close(fig)
+    ax.axhline(np.pi / 2, color="gray", ls=":", lw=0.8, label="π/2 (clamped–free, μ → 0)")
+    ax.set(ylabel="first eigenvalue η [-]",
+           title="First torsional eigenvalue: lumped vs distributed shaft")
+    plots.legend(ax)
+    ae.semilogx(TABLE1_MU, err, "o-", color="C3", label="lumped error")
+    ae.axhline(0.0, color="k", lw=0.6)
+    ae.set(xlabel="μ = J_s / J_D [-]", ylabel="(η̃ − η₁)/η₁ [%]")
+    plots.log_ticks(ae, "x")
+    plots.save(fig, c.out / "table1_lumped.png")
     s = "## 2. Table 1: lumped vs distributed shaft\n\n![table1](table1_lumped.png)\n\n"
     s += ("Free shaft end (J_R = 0) carrying a disk J_D at the hub (rigid beam with a very light "
           "arm, ρ_B = 3·10⁻⁹); exact η₁ from the distributed shaft (first root of the "
@@ -140,7 +142,7 @@ def section_sweeps(c: Context):
          "curve veering (modes exchanging shape).\n\n")
     mac_rows = []
     for name, other in (("R_a", "R_b"), ("R_b", "R_a")):
-        fig, axs = plt.subplots(2, 2, figsize=(11, 8), sharex=True)
+        fig, axs = plots.figure(2, 2, size=(11, 8), sharex=True)
         for ax, ov in zip(axs.ravel(), SWEEP_OTHERS):
             c.progress(f"  sweep {name} with {other} = {ov:g}")
             base = dict(SWEEP_BASE)
@@ -154,14 +156,8 @@ def section_sweeps(c: Context):
                 line, = ax.loglog(res.values, res.tracked[:, i], "-", lw=1.2,
                                   label=f"branch {i + 1}")
                 ax.loglog(res.values, res.sorted[:, i], ".", ms=3, color=line.get_color())
-            ax.set(title=f"{other} = {ov:g}", xlabel=f"{name} (dimensionless)",
-                   ylabel="λ (dimensionless)")
-            ax.grid(True, which="both", alpha=0.3)
-            from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
-            ax.xaxis.set_minor_formatter(NullFormatter())   # no "2×10⁰" minor labels
-            ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
-            ax.yaxis.set_major_formatter(ScalarFormatter())
-            ax.yaxis.set_minor_formatter(NullFormatter())
+            ax.set(title=f"{other} = {ov:g}", xlabel=f"{name} [-]", ylabel="λ [-]")
+            plots.log_ticks(ax)
             mins = res.mac.min(axis=0)
             where = res.values[np.argmin(res.mac, axis=0)]
             mac_rows.append([f"{name} ({other} = {ov:g})", f"[{csv}]({csv})"]
@@ -169,11 +165,9 @@ def section_sweeps(c: Context):
         handles, labels = axs[0, 0].get_legend_handles_labels()
         fig.suptitle(f"First {SWEEP_K} eigenvalues vs {name} (lines: MAC-tracked branches, "
                      "dots: sorted roots)")
-        fig.tight_layout(rect=(0, 0, 0.88, 1))
-        fig.legend(handles, labels, loc="center right", fontsize=8)   # one legend, off the data
+        plots.legend(fig, handles, labels)           # one legend for all panels, off the data
         png = f"sweep_{name}.png"
-        fig.savefig(c.out / png, dpi=110)
-        plt.close(fig)
+        plots.save(fig, c.out / png)
         s += f"![{name}]({png})\n\n"
     s += "Minimum MAC along each tracked branch (value @ swept parameter):\n\n"
     s += _table(["sweep", "CSV"] + [f"branch {i + 1}" for i in range(SWEEP_K)], mac_rows)
@@ -212,7 +206,7 @@ def section_modes(c: Context):
     p = sm.params(set_name="figures")
     modes = [m for m in sm.mode_shapes(nflex + 1, p) if m.lam > 0][:nflex]
     xi = np.linspace(0.0, 1.0, 201)
-    fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
+    fig, axs = plots.figure(1, 2, size=(12, 4.5))
     rows = []
     for i, md in enumerate(modes):
         phi = sm.shape(md, xi, p, field="phi")
@@ -220,14 +214,13 @@ def section_modes(c: Context):
         axs[0].plot(xi, phi, label=f"mode {i + 1}: λ = {md.lam:.4g}")
         axs[1].plot(xi, y, label=f"mode {i + 1}: λ = {md.lam:.4g}")
         rows.append([str(i + 1), md.lam, md.omega, phi[0], phi[-1], y[-1]])
-    axs[0].set(title="shaft twist φ", xlabel="x / L_s", ylabel="φ")
-    axs[1].set(title="beam inertial displacement y", xlabel="x / L_B", ylabel="y")
-    for a in axs:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(c.out / "mode_shapes.png", dpi=110)
-    plt.close(fig)
+    axs[0].set(title="shaft twist φ", xlabel="x / L_s [-]",
+               ylabel="φ [-] (unit modal mass)")
+    axs[1].set(title="beam inertial displacement y", xlabel="x / L_B [-]",
+               ylabel="y [-] (unit modal mass)")
+    plots.legend(axs[1])
+    fig.suptitle("System mode shapes (set figures, first 4 flexible modes)")
+    plots.save(fig, c.out / "mode_shapes.png")
     s = ("## 5. Mode shapes (set `figures`, first 4 flexible modes, unit modal mass)\n\n"
          "![modes](mode_shapes.png)\n\n")
     s += _table(["mode", "λ", "ω", "φ(0) (rotor)", "φ(L_s) (hub)", "y(L_B) (tip)"], rows)

@@ -13,10 +13,6 @@ import tomllib
 
 import numpy as np
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
 from .context import BaseContext  # noqa: E402
 from .tables import _g, _table  # noqa: E402
 
