@@ -72,7 +72,7 @@ def legend(target, handles=None, labels=None, **kwargs):
 
 def log_ticks(ax, which="xy"):
     """Plain numbers (1, 2, 5 per decade) on log axes, no "2×10⁰" minor labels."""
-    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
     for name in which:
         axis = ax.xaxis if name == "x" else ax.yaxis
         if axis.get_scale() != "log":
@@ -81,9 +81,7 @@ def log_ticks(ax, which="xy"):
         if hi / max(lo, 1e-300) > 1e4:         # many decades: the default 10ⁿ labels
             continue
         axis.set_major_locator(LogLocator(subs=LOG_MAJOR))
-        fmt = ScalarFormatter()
-        fmt.set_scientific(False)
-        axis.set_major_formatter(fmt)
+        axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
         axis.set_minor_formatter(NullFormatter())
 
 
@@ -284,9 +282,10 @@ def s_plane(ax, title):
     ax.set_title(title)
 
 
-def s_zoom(zoom, pts, title="zoom on the lightly damped poles"):
-    """Limit ``zoom`` to the least damped points of ``pts`` (complex s, upper half-plane): the
-    window spans their imaginary parts and a real part a few times theirs."""
+def s_zoom(zoom, pts, title="zoom on the lowest lightly damped poles", count=3):
+    """Limit ``zoom`` to the ``count`` lowest lightly damped points of ``pts`` (complex s,
+    upper half-plane), where the modes crowd: the window spans their imaginary parts and a
+    real part a few times theirs (undamped: a thin strip about the imaginary axis)."""
     pts = np.asarray(pts, complex)
     pts = pts[np.isfinite(pts) & (pts.imag > 0)]
     s_plane(zoom, title)
@@ -294,8 +293,7 @@ def s_zoom(zoom, pts, title="zoom on the lightly damped poles"):
         return
     zeta = -pts.real / np.abs(pts)
     light = pts[zeta <= max(0.05, float(np.min(zeta)) * 5)]
-    if not len(light):
-        return
+    light = light[np.argsort(light.imag)][:count]
     hi = float(np.max(light.imag)) * 1.1
     left = min(float(np.min(light.real)) * 3, -1e-3 * hi)
     zoom.set_xlim(left, -0.5 * left)

@@ -128,8 +128,11 @@ def test_exact_method_is_declared_unavailable():
 def test_rate_parameter_only_with_stiffening():
     model = flexsym.load("hub_beam", "assumed_modes", 4)
     assert "Omega" not in model.parameter_names
-    with pytest.raises(Exception):
-        model.params({"Omega": 1.0})
+    from flexsym.runtime.errors import ConfigError, UnusedParameterWarning
+    with pytest.warns(UnusedParameterWarning, match="centrifugal_stiffening=true"):
+        assert list(model.params({"Omega": 1.0})) == list(model.params())
+    with pytest.raises(ConfigError, match="Omega"):
+        model.resolve_parameters(overrides={"Omega": 1.0}, strict=True)
 
 
 @pytest.mark.slow

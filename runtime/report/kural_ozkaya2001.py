@@ -215,9 +215,9 @@ def section_modes(c: Context):
         axs[1].plot(xi, y, label=f"mode {i + 1}: λ = {md.lam:.4g}")
         rows.append([str(i + 1), md.lam, md.omega, phi[0], phi[-1], y[-1]])
     axs[0].set(title="shaft twist φ", xlabel="x / L_s [-]",
-               ylabel="φ [-] (unit modal mass)")
+               ylabel="φ, unit modal mass [-]")
     axs[1].set(title="beam inertial displacement y", xlabel="x / L_B [-]",
-               ylabel="y [-] (unit modal mass)")
+               ylabel="y, unit modal mass [-]")
     plots.legend(axs[1])
     fig.suptitle("System mode shapes (set figures, first 4 flexible modes)")
     plots.save(fig, c.out / "mode_shapes.png")
