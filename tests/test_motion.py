@@ -121,3 +121,109 @@ def test_rotating_cantilever_frequencies(arm):
     w = modes(M, C, K)["omega"] / scale
     for ref in (13.1702, 37.6031):
         assert np.min(np.abs(w - ref)) / ref < 3e-3
+
+
+def test_simulate_cli_contract(capsys):
+    """`flexsym simulate constrained_arm --tfinal T --json`: t, outputs, diagnostics."""
+    import json
+    from flexsym.runtime.cli import main
+    assert main(["simulate", ARM, "--tfinal", "0.2", "--points", "5", "--modes", "2",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"t", "outputs", "diagnostics"}
+    assert set(out["outputs"]) == {"phi", "theta", "tip_v", "tip_w", "contact_force"}
+    assert all(len(v) == 5 for v in out["outputs"].values())
+    assert out["diagnostics"]["constraint_residual_max"] < 1e-8
+    assert out["diagnostics"]["energy_drift"] < 1e-6
+    assert min(out["outputs"]["contact_force"]) > 0
+
+
+def test_eig_on_the_plane_cli(capsys):
+    """Linearised on the plane: the free base gives a zero pair, the rest oscillate."""
+    import json
+    from flexsym.runtime.cli import main
+    assert main(["eig", ARM, "-k", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "galerkin" and len(out["omega"]) == 3
+    assert out["zero_modes"] == 2 and out["divergent_modes"] == 0
+    assert 0 < out["omega"][0] < out["omega"][1]
+
+
+def test_linear_plant_and_lqg_on_the_plane():
+    """The linearised constrained arm as a plant: one rigid mode (the base), a base-joint LQG
+    whose closed loop is stable."""
+    from flexsym.runtime.control.controllers import load_controller
+    from flexsym.runtime.control.plant import make_plant
+    model = Model(ARM, "galerkin", backend="casadi")
+    ctrl = load_controller("lqg_arm")
+    plant = make_plant(model, input=ctrl.input)
+    assert plant.hub == "phi" and plant.tip == "tip_w"
+    assert plant.omega1 > 1.0
+
+
+def test_export_c_of_the_linearised_arm(tmp_path):
+    """A base-joint LQG on the linearised constrained arm exported to C: -Werror build, the
+    controller replays exactly and the closed loop within 1e-10."""
+    import subprocess
+    from flexsym.runtime.cli import main
+    out = tmp_path / "ec"
+    assert main(["export-c", ARM, "--controller", "lqg_arm", "--out", str(out)]) == 0
+    r = subprocess.run(["make", "-s", "check", "CFLAGS=-O2 -Wall -Wextra -Werror"], cwd=out,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "OK" in r.stdout
+
+
+@pytest.mark.slow
+def test_free_arm_energy_over_ten_seconds_cli(capsys):
+    """`--assume contact=false` (derived without the surface): unforced, undamped, 10 s of
+    large swinging under gravity, work–energy drift ≤ 1e-6 (4 functions per direction)."""
+    import json
+    from flexsym.runtime.cli import main
+    assert main(["simulate", ARM, "--assume", "contact=false", "--maneuver", "none",
+                 "--tfinal", "10", "--points", "101", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert "contact_force" not in out["outputs"]
+    assert out["diagnostics"]["energy_drift"] < 1e-6
+    assert np.ptp(out["outputs"]["theta"]) > 1.0
+
+
+@pytest.mark.slow
+def test_spinup_large_motion_bounded_vs_diverging():
+    """Kane, Ryan & Banerjee's spin-up (Ω_s = 6 rad/s, T = 15 s) by the nonlinear model, hub
+    prescribed: with the foreshortening the tip deflection stays below 1 m and returns near
+    0; first-order kinematics diverges (the solver stops, or |w(L)| > 100 m)."""
+    from flexsym.runtime.varying import spinup_profile
+    _rate, acc = spinup_profile(6.0, 15.0)
+    t = np.linspace(0, 30, 301)
+    peaks = {}
+    for first in (False, True):
+        m = Model("spinup_beam", "galerkin", backend="casadi",
+                  assumptions={"first_order_kinematics": True} if first else None)
+        r = simulate(Motion(m), t, m.params(), signal=lambda s: [acc(s)], rtol=1e-8,
+                     atol=1e-10)
+        names = [o["name"] for o in m.meta["motion"]["outputs"]]
+        tip = r["y"][:, names.index("tip_deflection")]
+        peaks[first] = (np.abs(tip).max(), r["diverged_at"], abs(tip[-1]))
+    assert peaks[False][0] < 1.0 and peaks[False][1] is None and peaks[False][2] < 0.05
+    assert peaks[True][1] is not None or peaks[True][0] > 100.0
+
+
+@pytest.mark.slow
+def test_compiled_dae_residual_equals_the_module():
+    """The C library's DAE residual and Jacobian (gcc) = the CasADi module's, at a point."""
+    comp = Model(ARM, "galerkin")
+    mod = Model(ARM, "galerkin", backend="casadi")
+    mo = Motion(mod)
+    p = mod.params()
+    b = mo.basis(p)
+    rng = np.random.default_rng(3)
+    n = len(mo.names)
+    x = np.r_[rng.normal(size=2) * 0.5, rng.normal(size=n - 2) * 1e-3, rng.normal(size=n)]
+    z = rng.normal(size=n + 1)
+    u = np.array([0.3, -0.2])
+    args = (x, z, u, p, b, np.array([20.0, 20.0]))
+    a = [np.asarray(v) for v in comp.function("motion_dae")(*args)]
+    c = [np.asarray(v) for v in mod.function("motion_dae")(*args)]
+    for va, vc in zip(a, c):
+        assert np.allclose(va, vc, rtol=1e-12, atol=1e-12)

@@ -129,10 +129,12 @@ def _setup(args):
     except ConfigError:
         if args.method != "assumed_modes" or args.modes is not None:
             raise
-        # ``exact`` asks for a state-space truncation: FEM where assumed modes do not apply
-        _progress("assumed modes do not apply to this configuration: using fem")
-        args.method = "fem"
-        model = Model(args.config, "fem", None, args.backend,
+        # ``exact`` asks for a state-space truncation: FEM where assumed modes do not apply,
+        # the linearised large-motion model where it is the only one
+        from ..motion_cli import is_motion
+        args.method = "galerkin" if is_motion(args) else "fem"
+        _progress(f"assumed modes do not apply to this configuration: using {args.method}")
+        model = Model(args.config, args.method, None, args.backend,
                       assumptions=assumptions(args.assume), progress=_progress)
     values = model.resolve_parameters(args.set_name, overrides(args.param))
     if args.zeta is None:

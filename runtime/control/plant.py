@@ -132,12 +132,13 @@ def make_plant(model, params=None, zeta=0.01, input=None, regulator=False) -> Pl
         return _regulator_plant(model, p, zeta, A, B, C, Bw, command,
                                 min(lim) if lim else None)
     kinds = {o: model.output_kind(o) for o in model.outputs}
-    hubs = [o for o in model.outputs if kinds[o] == "hub_angle"]
-    tips = [o for o in model.outputs if kinds[o] == "tip_position"]
+    # the angle the rigid mode turns (a hub, or the joint the command drives) and the tip
+    hubs = [o for o in model.outputs if kinds[o] in ("hub_angle", "joint_angle")]
+    tips = [o for o in model.outputs if kinds[o] == "tip_position"] or [
+        o for o in model.outputs if kinds[o].startswith("tip_deflection")]
     if not hubs:
-        raise ConfigError(f"{model.name} has no hub_angle output: controllers need one")
-    hub = hubs[0]
-    ih = model.outputs.index(hub)
+        raise ConfigError(f"{model.name} has no hub or joint angle output: controllers "
+                          "need one")
     # x = (q, q', currents): the stiffness block S = A[n:2n, :n] (= -M⁻¹K) has the rigid
     # rotation as its null vector and -ω² as its other eigenvalues
     ne = len(model.electrical_states)
@@ -152,6 +153,10 @@ def make_plant(model, params=None, zeta=0.01, input=None, regulator=False) -> Pl
                           f"{abs(w2[1]) if len(w2) > 1 else 0:.3g})")
     q = np.real(V[:, 0])
     x_ref = np.r_[q, np.zeros(n + ne)]
+    moved = [o for o in hubs if abs(C[model.outputs.index(o)] @ x_ref)
+             > 1e-9 * np.max(np.abs(C[model.outputs.index(o)])) * np.max(np.abs(q))]
+    hub = (moved or hubs)[0]
+    ih = model.outputs.index(hub)
     if abs(C[ih] @ x_ref) < 1e-12 * np.max(np.abs(C[ih])) * np.max(np.abs(q)):
         raise ConfigError(f"{model.name}: the rigid mode does not move output {hub!r}")
     x_ref = x_ref / (C[ih] @ x_ref)
@@ -163,6 +168,10 @@ def make_plant(model, params=None, zeta=0.01, input=None, regulator=False) -> Pl
     s0 = 1j * omega1 * (0.1 if ne else 1e-4)
     g = (C[ih] @ np.linalg.solve(s0 * np.eye(len(A)) - A, B[:, 0])).item()
     inertia = float(1.0 / abs(g * s0 ** 2)) if ne else float(1.0 / (g * s0 ** 2).real)
+    if len(tips) > 1:     # the tip output the command moves most, below the first mode
+        s1 = 0.5j * omega1
+        x1 = np.linalg.solve(s1 * np.eye(len(A)) - A, B[:, 0])
+        tips = sorted(tips, key=lambda o: -abs(C[model.outputs.index(o)] @ x1))
     return Plant(model, p, zeta, A, B, C, list(model.outputs), x_ref, y_ref, hub,
                  tips[0] if tips else None, inertia, omega1, min(lim) if lim else None,
                  command, Bw)

@@ -258,7 +258,7 @@ def section_large_motion(c: Context):
     from ..varying import spinup_profile
     _rate, rate_ddot = spinup_profile(SPINUP_RATE, SPINUP_PERIOD)
     t = np.linspace(0.0, SPINUP_HORIZON, int(10 * SPINUP_HORIZON) + 1)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    fig, axes = plots.figure(1, 2, size=(11, 4.5), sharey=True)
     rows, peak = [], None
     for ax, prescribed in zip(axes, (True, False)):
         for label, first in (("stiffened (second order)", False),
@@ -291,12 +291,10 @@ def section_large_motion(c: Context):
         ax.set(xlabel="t [s]", title="hub angle prescribed" if prescribed else
                "free hub under torque")
         ax.set_ylim(-3 * peak, 3 * peak)
-        ax.legend(loc="upper left")
-    axes[0].set_ylabel("tip deflection w(L) [m] (rotating frame)")
+    axes[0].set_ylabel("tip deflection w(L), rotating frame [m]")
+    plots.legend(axes[1])
     fig.suptitle("Spin-up, large-motion model (4 clamped–free functions, cvodes)")
-    fig.tight_layout()
-    fig.savefig(c.out / "spinup_large_motion.png", dpi=110)
-    plt.close(fig)
+    plots.save(fig, c.out / "spinup_large_motion.png")
     return ("## 4b. Spin-up by the large-motion model\n\n"
             "The nonlinear equations (the hub angle large, Coriolis and centrifugal terms of "
             "the deflection kept): the hub angle prescribed along the profile above, and a "

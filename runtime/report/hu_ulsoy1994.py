@@ -16,7 +16,7 @@ from ..motion_linear import linearize, modes
 from ..motion_plots import plot_run
 from ..motion_run import simulate
 from ..motion_studies import STUDY_TOL, convergence_index, family_label
-from ..plots import _plt, save
+from .. import plots
 from .context import BaseContext
 from .tables import _g, _table
 
@@ -72,8 +72,7 @@ def _params(c) -> str:
 
 def _convergence(c) -> str:
     weighted = [("weighted", e) for e in ETAS]
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(10.5, 3.8), sharey=True)
+    fig, axes = plots.figure(1, 2, size=(11, 4.2), sharey=True)
     text = ("## 2. Convergence index Jₙ\n\n"
             f"The paper's run (τ_θ = 0; τ_φ segments {c.man['segments']} [s, s, N·m]), "
             f"0 ≤ t ≤ {RUN_END:g} s (rtol {STUDY_TOL[0]:g}). Jₙ(v): n functions of the family "
@@ -96,12 +95,12 @@ def _convergence(c) -> str:
                         color=f"C{k}", label=f"n = {k + 1}, weighted")
             ax.axhline(table["axially_loaded"][k], ls=":", color=f"C{k}",
                        label=f"n = {k + 1}, axially loaded")
-        ax.set_xlabel("η (0: clamped–free, 1: clamped–hinged)")
-        ax.set_title(f"J_n({d}) of the tip deflection {d}(L)")
-    axes[0].set_ylabel("Jₙ vs the 4-function model")
-    axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        ax.set_xlabel("η, weight of clamped–hinged [-]")
+        ax.set_title(f"Jₙ({d}) of the tip deflection {d}(L)")
+    axes[0].set_ylabel("Jₙ vs the 4-function model [-]")
+    plots.legend(axes[1])
     fig.suptitle("Convergence index of the approximating functions (seed 003 eq. 4.1)")
-    save(fig, c.out / "convergence_index.png")
+    plots.save(fig, c.out / "convergence_index.png")
     lam = {e: _cantilever_root(c, "w", e) for e in (0.0, 0.5)}
     return text + (
         "In v (the direction the surface constrains) Jₙ decreases with n for every η. In w "
@@ -147,16 +146,15 @@ def _drift(c) -> str:
              np.ptp(free["q"][:, 1])],
             ["on the plane, the paper's torque (IDAS)", held["energy_drift"],
              held["constraint_residual_max"], np.ptp(held["q"][:, 0])]]
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 3.2))
+    fig, ax = plots.figure(size=(7.5, 3.4))
     for r, lab in ((free, "free arm"), (held, "on the plane")):
         e = r["energy"] - r["energy"][0] - r["work"]
         ax.plot(r["t"], e, label=lab)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("E(t) − E(0) − W(t) [J]")
     ax.set_title(f"work–energy balance over {LONG_RUN:g} s (rtol 1e-9)")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    save(fig, c.out / "energy_drift.png")
+    plots.legend(ax)
+    plots.save(fig, c.out / "energy_drift.png")
     return (f"## 4. Conservation and constraint drift ({LONG_RUN:g} s)\n\n"
             "energy drift = max |E(t) − E(0) − ∫uᵀQᵀq̇ dt| / (the largest kinetic or "
             "potential energy exchanged); constraint residual = max |g(q)| on the output "
