@@ -56,10 +56,14 @@ def physics(cfg: Configuration) -> dict:
         inputs.append({"name": n, "kind": i.kind, "unit": i.unit,
                        "work": _latex(i.symbol * work) if i.work else "",
                        "prescribes": _latex(i.prescribes) if i.prescribes is not None else ""})
-    outputs = [{"name": n, "kind": o.kind, "unit": o.unit, "value": _latex(o.expr)}
+    outputs = [{"name": n, "kind": o.kind, "unit": o.unit,
+                "value": _latex(o.expr) if o.expr is not None else ""}
                for n, o in system.outputs.items()]
     return {"name": cfg.name, "description": cfg.description, "components": comps,
             "fields": fields, "discrete": {"T": _latex(system.discrete_T),
                                            "V": _latex(system.discrete_V)},
             "boundary": boundary, "coordinates": coords, "inputs": inputs,
-            "outputs": outputs, "assumptions": dict(cfg.assumptions)}
+            "outputs": outputs, "assumptions": dict(cfg.assumptions),
+            "motion": {"coordinates": [c["name"] for c in d.meta["motion"]["coordinates"]],
+                       "constraints": d.meta["motion"]["constraints"]}
+            if "motion" in d.meta else None}

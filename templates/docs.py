@@ -94,7 +94,8 @@ def _tutorial_context(name, description):
     maneuvers = list(meta.get("maneuvers", {}))
     return {"name": name, "description": description,
             "default_set": meta["default_set"], "methods": methods, "output": output,
-            "input": inputs[0]["name"], "maneuver": maneuvers[0] if maneuvers else None}
+            "input": inputs[0]["name"], "maneuver": maneuvers[0] if maneuvers else None,
+            "motion": list(meta["methods"]) == ["galerkin"]}
 
 
 def _markdown_to_rst(md: str) -> str:

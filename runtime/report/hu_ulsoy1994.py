@@ -21,7 +21,7 @@ from .context import BaseContext
 from .tables import _g, _table
 
 ETAS = (0.0, 0.25, 0.5, 0.75, 1.0)
-RUN_END = 2.0           # s: the paper's run (the bang-bang torque and 1 s of free motion)
+RUN_END = 1.0           # s: the paper's run (the bang-bang torque and 0.5 s of free motion)
 LONG_RUN = 10.0         # s: conservation and constraint drift
 PRESS = -40.0           # N·m on the elevation joint: heavy contact
 
@@ -82,10 +82,12 @@ def _convergence(c) -> str:
             "hinged end in v, free end in w). A family whose every function has ψ(1) = 0 "
             "(clamped–hinged in v, the hinged loaded family) keeps the body-frame tip "
             "deflection at 0 by construction: Jₙ is undefined (—).\n\n")
+    tables = {}
     for ax, d in zip(axes, ("v", "w")):
         choices = weighted + ["axially_loaded"]
         table, _runs = convergence_index(c.arm, c.p, c.segments, c.t, choices, d,
                                          progress=c.progress)
+        tables[d] = table
         rows = [[lab, *vals, "yes" if np.all(np.diff(vals) < 0) else
                  ("—" if np.isnan(vals).any() else "no")] for lab, vals in table.items()]
         text += (f"Jₙ({d}):\n\n" + _table(["functions", "J₁", "J₂", "J₃", "decreasing"], rows)
@@ -102,14 +104,17 @@ def _convergence(c) -> str:
     fig.suptitle("Convergence index of the approximating functions (seed 003 eq. 4.1)")
     plots.save(fig, c.out / "convergence_index.png")
     lam = {e: _cantilever_root(c, "w", e) for e in (0.0, 0.5)}
+    worse = [f"{d}: {lab}" for d, tab in tables.items() for lab, vals in tab.items()
+             if not np.isnan(vals).any() and not np.all(np.diff(vals) < 0)]
+    verdict = ("Jₙ decreases with n for every family in both directions (where defined)."
+               if not worse else "Jₙ does not decrease for " + ", ".join(worse) + ".")
     return text + (
-        "In v (the direction the surface constrains) Jₙ decreases with n for every η. In w "
-        "the tip is free, and the weighted family is a poor basis for a free tip: the "
-        "Rayleigh–Ritz root λ₁ of the plain cantilever with the 4 functions is "
-        f"{lam[0.5]:.4f} at η = 0.5 ({lam[0.0]:.4f} at η = 0, the exact 1.8751), so the "
-        "4-function reference is itself unconverged and Jₙ(w) need not decrease there; "
-        "clamped–free (η = 0) and the free-end loaded family converge."
-        "\n\n![convergence index](convergence_index.png)\n")
+        f"{verdict} The weighted family is a poor basis for the free tip in w: the "
+        "Rayleigh–Ritz root λ₁ of the plain cantilever with its 4 functions is "
+        f"{lam[0.5]:.4f} at η = 0.5 ({lam[0.0]:.4f} at η = 0; exact 1.8751), so there the "
+        "4-function reference is itself far from converged and Jₙ(w) measures the distance "
+        "to an unconverged model, which grows with the run's length as phase errors "
+        "accumulate.\n\n![convergence index](convergence_index.png)\n")
 
 
 def _cantilever_root(c, d, eta):
