@@ -73,7 +73,7 @@ def ritz(model, p):
     model and is left out (a zero row)."""
     import casadi as ca
     from .motion import Motion
-    motion = Motion(model)
+    motion = Motion(model, modes=model.n)
     M, C, K, info = linearize(motion, p)
     e = motion.expressions(p)
     f = ca.Function("rows", [e["q"], e["qd"]], [ca.jacobian(e["y"], e["q"]), e["Q"]])

@@ -14,17 +14,19 @@ def _unit(model, name):
     return UNITS.get(o["unit"], (o["unit"], 1.0))
 
 
-def plot_run(path, model, r, series: dict, title: str, overlay: dict | None = None):
-    """One panel per output vs time [s]; ``overlay``: {label: series dict} drawn dashed."""
+def plot_run(path, model, r, series: dict, title: str, overlay: dict | None = None,
+             label: str = "model"):
+    """One panel per output vs time [s]; ``overlay``: {label: (t, series dict)} drawn dashed;
+    ``label``: the legend entry of the run itself."""
     names = list(series)
     fig, axes = plots.figure(len(names), 1, size=(7.5, 1.7 * len(names) + 1.2), sharex=True,
                              squeeze=False)
     axes = axes[:, 0]
     for ax, name in zip(axes, names):
         unit, scale = _unit(model, name)
-        ax.plot(r["t"], scale * np.asarray(series[name]), lw=1.2, label="model")
-        for label, (t2, other) in (overlay or {}).items():
-            ax.plot(t2, scale * np.asarray(other[name]), "--", lw=1.0, label=label)
+        ax.plot(r["t"], scale * np.asarray(series[name]), lw=1.2, label=label)
+        for other_label, (t2, other) in (overlay or {}).items():
+            ax.plot(t2, scale * np.asarray(other[name]), "--", lw=1.0, label=other_label)
         ax.set_ylabel(f"{name} [{unit}]")
     if overlay:
         plots.legend(axes[0])

@@ -99,7 +99,8 @@ def _convergence(c) -> str:
                        label=f"n = {k + 1}, axially loaded")
         ax.set_xlabel("η, weight of clamped–hinged [-]")
         ax.set_title(f"Jₙ({d}) of the tip deflection {d}(L)")
-    axes[0].set_ylabel("Jₙ vs the 4-function model [-]")
+    for ax in axes:
+        ax.set_ylabel("Jₙ vs the 4-function model [-]")
     plots.legend(axes[1])
     fig.suptitle("Convergence index of the approximating functions (seed 003 eq. 4.1)")
     plots.save(fig, c.out / "convergence_index.png")
@@ -179,7 +180,7 @@ def _axial(c) -> str:
     (r0, s0), (r1, s1) = runs.values()
     plot_run(c.out / "axial_force.png", c.arm, r0, s0,
              f"heavy contact (τ_θ = {PRESS:g} N·m): axial-force terms kept (solid) vs "
-             "dropped (dashed)", overlay={"dropped": (r1["t"], s1)})
+             "dropped (dashed)", overlay={"dropped": (r1["t"], s1)}, label="kept")
     rows = []
     for tau in (0.0, PRESS / 4, PRESS / 2, PRESS):
         u0 = np.zeros(len(c.inputs))
