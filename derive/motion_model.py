@@ -19,7 +19,7 @@ import numpy as np
 import sympy as sp
 
 from . import families
-from .components import COMPONENT_TYPES
+from .components import COMPONENT_TYPES, assembly
 from .motion import MATRIX_KEYS, VECTOR_KEYS, Chain, lagrange
 
 NODES = 64          # Gauss–Legendre nodes of the sampled shapes (products of 6 modes exact)
@@ -30,21 +30,8 @@ def build_chain(cfg) -> tuple[Chain, dict]:
     chain = Chain()
     chain.functions = int(cfg.method_option("galerkin", "modes", 4))
     symbols = {}
-    order = {c.name: i for i, c in enumerate(cfg.active_components)}
-    comps = sorted(cfg.active_components,
-                   key=lambda c: (COMPONENT_TYPES[c.type].stage, order[c.name]))
-    for comp in comps:
-        ctype = COMPONENT_TYPES[comp.type]
-        sym = {}
-        for role in ctype.parameter_roles(cfg.assumptions, comp.options):
-            if role not in comp.params:
-                continue
-            name = comp.params[role]
-            signed = ctype.roles[role].constraint == "real"
-            s = symbols.get(name) or (sp.Symbol(name, real=True) if signed
-                                      else sp.Symbol(name, positive=True))
-            sym[role] = symbols[name] = s
-        ctype.contribute_motion(chain, sym, cfg.assumptions, comp)
+    for comp, sym in assembly(cfg, symbols):
+        COMPONENT_TYPES[comp.type].contribute_motion(chain, sym, cfg.assumptions, comp)
     decls = cfg.components
     for iname, spec in cfg.active_inputs.items():
         comp = decls[spec["component"]]

@@ -27,9 +27,10 @@ def all_assumptions() -> dict:
     return dict(sorted(out.items()))
 
 
-def build_system(config) -> System:
-    """Assemble the Lagrangian of a configuration from its active components."""
-    system = System()
+def assembly(config, symbols: dict):
+    """(component declaration, {role: Symbol}) of the active components in stage order;
+    parameter symbols are shared through ``symbols`` (name → Symbol; a signed role is real,
+    the others positive)."""
     order = {c.name: i for i, c in enumerate(config.active_components)}
     comps = sorted(config.active_components,
                    key=lambda c: (COMPONENT_TYPES[c.type].stage, order[c.name]))
@@ -37,13 +38,21 @@ def build_system(config) -> System:
         ctype = COMPONENT_TYPES[comp.type]
         sym = {}
         for role in ctype.parameter_roles(config.assumptions, comp.options):
+            if role not in comp.params:
+                continue
             name = comp.params[role]
             signed = ctype.roles[role].constraint == "real"    # e.g. an axial end load
-            s = system.symbols.get(name) or (sp.Symbol(name, real=True) if signed
-                                              else sp.Symbol(name, positive=True))
-            sym[role] = s
-            system.symbols[name] = s
-        ctype.contribute(system, sym, config.assumptions, comp)
+            s = symbols.get(name) or (sp.Symbol(name, real=True) if signed
+                                      else sp.Symbol(name, positive=True))
+            sym[role] = symbols[name] = s
+        yield comp, sym
+
+
+def build_system(config) -> System:
+    """Assemble the Lagrangian of a configuration from its active components."""
+    system = System()
+    for comp, sym in assembly(config, system.symbols):
+        COMPONENT_TYPES[comp.type].contribute(system, sym, config.assumptions, comp)
     _apply_aliases(system)
     decls = config.components
     for iname, spec in config.active_inputs.items():
