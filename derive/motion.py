@@ -289,12 +289,22 @@ def lagrange(chain: Chain):
         else:
             M[i, j] += coeff
             M[j, i] += coeff
-    dM = [M.diff(qk) for qk in q]
-    qdv = sp.Matrix(qd)
+    symbols_of = [[M[i, j].free_symbols for j in range(n)] for i in range(n)]
+    cache = {}
+
+    def dM(i, j, k):            # ∂Mᵢⱼ/∂qₖ, skipping the entries qₖ does not enter
+        if i > j:
+            i, j = j, i
+        if (i, j, k) not in cache:
+            cache[i, j, k] = (sp.diff(M[i, j], q[k]) if q[k] in symbols_of[i][j]
+                              else sp.Integer(0))
+        return cache[i, j, k]
+
     h = sp.zeros(n, 1)
     for i in range(n):
-        h[i] = (sum((dM[k][i, :] * qdv)[0] * qd[k] for k in range(n))
-                - (qdv.T * dM[i] * qdv)[0] / 2 + sp.diff(V, q[i]))
+        first = sum(dM(i, j, k) * qd[j] * qd[k] for j in range(n) for k in range(n))
+        second = sum(dM(j, k, i) * qd[j] * qd[k] for j in range(n) for k in range(n))
+        h[i] = first - second / 2 + sp.diff(V, q[i])
     names = [c.name for c in chain.coords]
     cols = []
     for inp in chain.inputs.values():
