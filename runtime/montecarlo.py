@@ -120,6 +120,7 @@ def summary(values: np.ndarray, ok: np.ndarray, names) -> dict:
     out = {}
     for j, name in enumerate(names):
         v = values[ok, j]
+        v = v[np.isfinite(v)]          # e.g. an infinite gain margin (no phase crossover)
         if v.size == 0:
             out[name] = {"n": 0}
             continue

@@ -41,9 +41,10 @@ def _u_at(inputs, tau, nu):
     return u
 
 
-def static_equilibrium(motion, p, u0=None, q_guess=None, rates=None):
-    """(q₀, λ₀, solved) of the module docstring's static problem (CasADi Newton rootfinder)."""
-    e = motion.expressions(p)
+def static_equilibrium(motion, p, u0=None, q_guess=None, rates=None, e=None):
+    """(q₀, λ₀, solved) of the module docstring's static problem (CasADi Newton rootfinder);
+    ``e``: the model's expressions at p, when the caller has them."""
+    e = motion.expressions(p) if e is None else e
     na = len(motion.names)
     u0 = np.zeros(len(motion.input_names)) if u0 is None else u0
     q0 = motion.initial_angles(p) if q_guess is None else np.asarray(q_guess, float)
@@ -85,15 +86,16 @@ def static_equilibrium(motion, p, u0=None, q_guess=None, rates=None):
 
 def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, signal=None):
     """The run on the output grid t: ``inputs`` segments [(t0, t1, {input index: value})], or
-    ``signal(τ)`` → u (a smooth input, sampled 8× finer than t and interpolated linearly).
+    ``signal(τ)`` → u (a smooth input, sampled 8× finer than t, cubic B-spline interpolant).
 
     Returns a dict: t, q (len(t) × n), qd, lam (len(t) × m), y (declared outputs), energy,
     work, and the diagnostics of the module docstring."""
     t = np.asarray(t, float)
     nu = len(motion.input_names)
-    q0, lam0, _ = static_equilibrium(motion, p, _u_at(inputs, t[0], nu))
-    qd0 = motion.initial_rates(p)
     e = motion.expressions(p)
+    u_start = np.atleast_1d(signal(t[0])) if signal is not None else _u_at(inputs, t[0], nu)
+    q0, lam0, _ = static_equilibrium(motion, p, u_start, e=e)
+    qd0 = motion.initial_rates(p)
     na = len(motion.names)
     A, r = motion._acceleration_system(e, stab=stab)
     x = ca.vertcat(e["q"], e["qd"])
@@ -147,7 +149,7 @@ def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
     tf = np.linspace(t[0], t[-1], 8 * (len(t) - 1) + 1)
     U = np.array([np.atleast_1d(signal(s)) for s in tf], float).reshape(len(tf), -1)
     tau = ca.SX.sym("t")
-    u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "linear", [tf], U[:, j])(tau)
+    u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
                        for j in range(U.shape[1])])
     na = len(motion.names)
     sub = lambda ex: ca.substitute(ex, e["u"], u_t)
@@ -161,22 +163,29 @@ def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
     X, W, Z = [np.r_[q0, qd0]], [0.0], []
     z0 = np.r_[np.zeros(na), lam0]
     diverged = None
-    for lo in range(0, len(t) - 1, CHUNK):      # in chunks: a diverging model stops cleanly
-        grid = t[lo + 1:lo + 1 + CHUNK]
-        try:
-            F = ca.integrator("motion", solver, dae, float(t[lo]), [float(s) for s in grid],
-                              opts)
-            out = F(x0=X[-1], **({"z0": z0} if motion.m else {}))
-        except RuntimeError as exc:
-            if lo == 0:
-                raise wrap(f"{motion.model.name}: {solver}", exc) from None
-            diverged = float(t[lo])
-            break
+    try:                                   # the whole grid at once ...
+        F = ca.integrator("motion", solver, dae, float(t[0]), [float(s) for s in t[1:]], opts)
+        out = F(x0=X[0], **({"z0": z0} if motion.m else {}))
         X += list(np.asarray(out["xf"]).T)
-        W += list(np.asarray(out["qf"]).ravel() + W[-1])
-        if motion.m:
-            Z += list(np.asarray(out["zf"]).T)
-            z0 = Z[-1]
+        W += list(np.asarray(out["qf"]).ravel())
+        Z += list(np.asarray(out["zf"]).T) if motion.m else []
+    except RuntimeError:                   # ... else in chunks, up to where it fails
+        for lo in range(0, len(t) - 1, CHUNK):
+            grid = t[lo + 1:lo + 1 + CHUNK]
+            try:
+                F = ca.integrator("motion", solver, dae, float(t[lo]),
+                                  [float(s) for s in grid], opts)
+                out = F(x0=X[-1], **({"z0": z0} if motion.m else {}))
+            except RuntimeError as exc:
+                if lo == 0:
+                    raise wrap(f"{motion.model.name}: {solver}", exc) from None
+                diverged = float(t[lo])
+                break
+            X += list(np.asarray(out["xf"]).T)
+            W += list(np.asarray(out["qf"]).ravel() + W[-1])
+            if motion.m:
+                Z += list(np.asarray(out["zf"]).T)
+                z0 = Z[-1]
     t = t[:len(X)]
     X, W = np.array(X), np.array(W)
     res = _diagnose(motion, p, e, t, X, W, lam0, Z, ())
@@ -187,21 +196,16 @@ def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
 def _diagnose(motion, p, e, t, X, W, lam0, Z, inputs):
     na = len(motion.names)
     f = ca.Function("post", [e["q"], e["qd"]], [e["T"], e["V"], e["y"]]
-                    + ([e["g"]] if motion.m else []))
-    T, V, Y, G = [], [], [], []
-    for row in X:
-        out = f(row[:na], row[na:])
-        T.append(float(out[0]))
-        V.append(float(out[1]))
-        Y.append(np.asarray(out[2]).ravel())
-        if motion.m:
-            G.append(np.asarray(out[3]).ravel())
+                    + ([e["g"]] if motion.m else [])).map(len(X))
+    out = [np.asarray(v) for v in f(X[:, :na].T, X[:, na:].T)]
+    T, V, Y = out[0].ravel(), out[1].ravel(), out[2].T
+    G = out[3].T if motion.m else None
     T, V = np.array(T), np.array(V)
     E = T + V
     scale = max(np.max(np.abs(T)), np.max(np.abs(V - V.min())), 1e-300)
     drift = np.abs(E - E[0] - W)
     lam = np.array([lam0] + [z[na:] for z in Z]) if motion.m else np.zeros((len(t), 0))
-    return {"t": t, "q": X[:, :na], "qd": X[:, na:], "lam": lam, "y": np.array(Y),
+    return {"t": t, "q": X[:, :na], "qd": X[:, na:], "lam": lam, "y": Y,
             "energy": E, "work": W,
             "constraint_residual_max": float(np.max(np.abs(G))) if motion.m else 0.0,
             "energy_drift": float(np.max(drift) / scale)}

@@ -32,7 +32,8 @@ def columns(res) -> dict:
 def _fmt(name):
     if name == "stable":
         return "{:d}"
-    if name.startswith(("lambda_", "branch_", "zeta_cl_")):
+    if name.startswith(("lambda_", "branch_", "zeta_cl_", "min_return", "gain_margin",
+                        "phase_margin")):
         return "{:.12g}"
     return "{:.6f}" if name.startswith("mac_") else "{:.10g}"
 

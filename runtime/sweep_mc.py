@@ -54,21 +54,23 @@ def frequencies_hz(model, roots, P):
 
 
 def _closed_loop(args, model, res, P):
-    """Adds zeta_cl_1..k and stable to ``res`` (status: the worse of roots and loop)."""
+    """Adds zeta_cl_1..k, stable and the margins to ``res`` (status: the worse of roots and
+    loop)."""
     import time
 
     from .sweep import progress_bar
     from .sweep_engine import engine
-    from .sweep_loop import loop_damping
+    from .sweep_loop import MARGINS, loop_damping
     method = "assumed_modes" if args.method == "exact" else args.method
     valid = np.all(np.isfinite(P), axis=1)
     t0 = time.perf_counter()
     with engine(args.scheduler, args.jobs) as run:
-        z, stable, status, gains = loop_damping(
+        z, stable, status, gains, marg = loop_damping(
             run, model.folder, method, args.modes, args.controller, args.zeta, args.k, P, valid,
             model.params(dict(_base(args)), args.set_name),
             lambda d, t: progress_bar(d, t, t0, "closed loop"))
-    res.extra = {**{f"zeta_cl_{i + 1}": z[:, i] for i in range(args.k)}, "stable": stable}
+    res.extra = {**{f"zeta_cl_{i + 1}": z[:, i] for i in range(args.k)}, "stable": stable,
+                 **{name: marg[:, j] for j, name in enumerate(MARGINS)}}
     worse = {"converged": 0, "fewer_roots": 1, "failed": 2}
     res.status = np.array([a if worse[a] >= worse[b] else b for a, b in zip(res.status, status)],
                           dtype=object)
@@ -106,6 +108,9 @@ def run_montecarlo(args, model, base, dists, out):
     if gains is not None:
         z = np.column_stack([res.extra[f"zeta_cl_{i + 1}"] for i in range(k)])
         stats["closed_loop_damping"] = mc.summary(z, ok, [f"zeta_cl_{i + 1}" for i in range(k)])
+        from .sweep_loop import MARGINS
+        stats["margins"] = mc.summary(np.column_stack([res.extra[m] for m in MARGINS]), ok,
+                                      list(MARGINS))
         doc.update({"controller": args.controller, "gains": gains, "plant_zeta": args.zeta,
                     "stable": int(np.sum(res.extra["stable"] & ok))})
     if out is not None:

@@ -190,5 +190,14 @@ def test_monte_carlo_of_closed_loop_damping_under_a_fixed_controller(capsys):
     m = flexsym.load("hub_beam", "assumed_modes")
     ctrl = load_controller("pd", {})
     plant = make_plant(m, m.params(), 0.01, ctrl.input, ctrl.regulator)
-    z0 = flexible_damping(plant, closed_loop(plant, design(ctrl, plant).realize()), 1)[0]
+    real = design(ctrl, plant).realize()
+    z0 = flexible_damping(plant, closed_loop(plant, real), 1)[0]
     assert z["zeta_cl_1"]["min"] < z0 < z["zeta_cl_1"]["max"]
+    # the margins of every sample (loop broken at the plant input) bracket the nominal ones
+    from flexsym.runtime.control.closed_loop import margins
+    m0 = margins(plant, real)
+    mg = doc["statistics"]["margins"]
+    assert mg["min_return_difference"]["n"] == 6
+    assert (mg["min_return_difference"]["min"] <= m0["min_return_difference"]
+            <= mg["min_return_difference"]["max"])
+    assert 0 < mg["phase_margin_deg"]["min"] <= mg["phase_margin_deg"]["max"] < 180
