@@ -28,6 +28,8 @@ typedef struct {
   int n, nb, nc, ng, nf;           /* M is n x n; B, C, G, rates sizes */
   double *M, *B, *C, *G, *rates, *dM, *work, *w;
   cint* iw;
+  int* piv;
+  double* col;
 } model_t;
 
 #define PHASE_STEP 0.39269908169872414   /* pi / 8 */
@@ -57,6 +59,44 @@ static double det(double* a, int n) {
   return d;
 }
 
+/* LU with partial pivoting in place (column-major); returns det, pivots in piv. */
+static double lu(double* a, int n, int* piv) {
+  double d = 1.0;
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    double big = fabs(a[k + k * n]);
+    for (int i = k + 1; i < n; ++i)
+      if (fabs(a[i + k * n]) > big) { big = fabs(a[i + k * n]); p = i; }
+    piv[k] = p;
+    if (big == 0.0) return 0.0;
+    if (p != k) {
+      for (int j = 0; j < n; ++j) {
+        double t = a[k + j * n]; a[k + j * n] = a[p + j * n]; a[p + j * n] = t;
+      }
+      d = -d;
+    }
+    double pk = a[k + k * n];
+    d *= pk;
+    for (int i = k + 1; i < n; ++i) {
+      double f = a[i + k * n] /= pk;
+      for (int j = k + 1; j < n; ++j) a[i + j * n] -= f * a[k + j * n];
+    }
+  }
+  return d;
+}
+
+/* Solve (LU) x = b in place, with the pivots of lu(). */
+static void lu_solve(const double* a, int n, const int* piv, double* b) {
+  for (int k = 0; k < n; ++k)          /* every row swap first: lu() swapped whole rows */
+    if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+  for (int k = 0; k < n; ++k)
+    for (int i = k + 1; i < n; ++i) b[i] -= a[i + k * n] * b[k];
+  for (int k = n - 1; k >= 0; --k) {
+    b[k] /= a[k + k * n];
+    for (int i = 0; i < k; ++i) b[i] -= a[i + k * n] * b[k];
+  }
+}
+
 /* D, (dD when not NULL) D' and the largest phase rate at λ; 1 on failure. */
 static int eval(model_t* m, double lam, const double* p, double* D, double* dD, double* rate) {
   const double* arg[2] = {&lam, p};
@@ -67,8 +107,22 @@ static int eval(model_t* m, double lam, const double* p, double* D, double* dD, 
   for (int i = 0; i < m->nf; ++i)
     if (fabs(m->rates[i]) > *rate) *rate = fabs(m->rates[i]);
   memcpy(m->work, m->M, sizeof(double) * n * n);
-  *D = det(m->work, n);
-  if (dD) {
+  if (!dD) {
+    *D = det(m->work, n);
+    return !isfinite(*D);
+  }
+  /* Jacobi's formula D' = D tr(M⁻¹ M'), with the LU of M (one factorization, n solves)
+   * instead of n determinants; a singular pivot falls back to the row-replacement sum */
+  *D = lu(m->work, n, m->piv);
+  if (*D != 0.0 && isfinite(*D)) {
+    double tr = 0.0;
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) m->col[i] = m->dM[i + j * n];
+      lu_solve(m->work, n, m->piv, m->col);
+      tr += m->col[j];
+    }
+    *dD = *D * tr;
+  } else {
     double s = 0.0;
     for (int r = 0; r < n; ++r) {
       memcpy(m->work, m->M, sizeof(double) * n * n);
@@ -77,7 +131,7 @@ static int eval(model_t* m, double lam, const double* p, double* D, double* dD, 
     }
     *dD = s;
   }
-  return !isfinite(*D) || (dD && !isfinite(*dD));
+  return !isfinite(*D) || !isfinite(*dD);
 }
 
 static double next_step(double a, double rate) {
@@ -176,7 +230,13 @@ int flexsym_continue_lines(cfun f, coldfun cold, const int* sizes, int n_lines, 
   double* buf = malloc(sizeof(double) * (3 * n * n + m.nb + m.nc + m.ng + m.nf + sizes[6] + 1));
   cint* iw = malloc(sizeof(cint) * (sizes[5] + 1));
   double* seed = malloc(sizeof(double) * k);
-  if (!buf || !iw || !seed) { free(buf); free(iw); free(seed); return -1; }
+  int* piv = malloc(sizeof(int) * (n + 1));
+  double* col = malloc(sizeof(double) * (n + 1));
+  if (!buf || !iw || !seed || !piv || !col) {
+    free(buf); free(iw); free(seed); free(piv); free(col);
+    return -1;
+  }
+  m.piv = piv; m.col = col;
   m.M = buf; m.dM = buf + n * n; m.work = buf + 2 * n * n; m.B = buf + 3 * n * n;
   m.C = m.B + m.nb; m.G = m.C + m.nc; m.rates = m.G + m.ng; m.w = m.rates + m.nf; m.iw = iw;
   for (int l = 0; l < n_lines; ++l) {
@@ -207,7 +267,7 @@ int flexsym_continue_lines(cfun f, coldfun cold, const int* sizes, int n_lines, 
       for (int i = found > 0 ? found : 0; i < k; ++i) r[i] = NAN;
     }
   }
-  free(buf); free(iw); free(seed);
+  free(buf); free(iw); free(seed); free(piv); free(col);
   return 0;
 }
 
