@@ -245,6 +245,11 @@ class Configuration:
                if self.modal_damping else {}),
             "reference": hashlib.sha256(self.reference.encode()).hexdigest()
             if self.reference else None,
+            # the metadata carries the sets: a changed value must change the hash (else an
+            # on-demand variant cached under the old hash would keep the old values)
+            "description": self.description, "default_set": self.default_set,
+            "parameter_sets": {s: {k: list(v) for k, v in sorted(t.items())}
+                               for s, t in sorted(self.parameter_sets.items())},
         }
 
     # -- parameters ---------------------------------------------------------------------------

@@ -187,3 +187,19 @@ def test_every_generated_configuration_is_packaged():
     for name in sorted(p.stem for p in CONFIG_DIR.glob("*.toml")):
         assert f"flexsym.generated.{name}" in tool["packages"], name
         assert tool["package-data"][f"flexsym.generated.{name}"] == ["*"], name
+
+
+def test_a_parameter_set_value_is_part_of_the_input_hash(tmp_path):
+    """metadata.json carries the sets: changing a value changes the input hash, so an
+    on-demand variant cached under the old hash is not reused with old values."""
+    src = (CONFIG_DIR / "hub_beam.toml").read_text()
+    src = "\n".join(line for line in src.splitlines() if not line.startswith("reference ="))
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "a" / "hub_beam.toml").write_text(src)
+    changed = src.replace("value = 0.416", "value = 0.417", 1)
+    assert changed != src
+    (tmp_path / "b" / "hub_beam.toml").write_text(changed)
+    ha = codegen.input_hash(load_config(str(tmp_path / "a" / "hub_beam.toml")))
+    hb = codegen.input_hash(load_config(str(tmp_path / "b" / "hub_beam.toml")))
+    assert ha != hb

@@ -227,3 +227,19 @@ def test_compiled_dae_residual_equals_the_module():
     c = [np.asarray(v) for v in mod.function("motion_dae")(*args)]
     for va, vc in zip(a, c):
         assert np.allclose(va, vc, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_static_sag_cli_without_the_surface(capsys):
+    """`flexsym static constrained_arm --assume contact=false --param theta0=0`: the tip sag
+    against the closed form (4 clamped–free functions: 5e-4)."""
+    import json
+    from flexsym.runtime.cli import main
+    assert main(["static", ARM, "--assume", "contact=false", "--param", "theta0=0",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    v = out["params"]
+    EI = v["E"] * v["I_z"]
+    exact = -(v["rho"] * v["A"] * v["g"] * v["L"] ** 4 / (8 * EI)
+              + v["m_p"] * v["g"] * v["L"] ** 3 / (3 * EI))
+    assert out["static"]["tip_v"] == pytest.approx(exact, rel=1e-3)
