@@ -26,7 +26,8 @@ demo: $(STAMP)
 	$(BIN)/flexsym report hub_beam --out report/hub_beam
 	$(BIN)/flexsym report rotor_shaft_hub_beam --out report/rotor_shaft_hub_beam
 	$(BIN)/flexsym report spinup_beam --out report/spinup_beam
-	@echo "reports written to report/hub_beam/, report/rotor_shaft_hub_beam/ and report/spinup_beam/"
+	$(BIN)/flexsym report constrained_arm --out report/constrained_arm
+	@echo "reports written to report/hub_beam/, report/rotor_shaft_hub_beam/, report/spinup_beam/ and report/constrained_arm/"
 
 # Cortex-M4F cross compiler used by tests/test_export_c.py (Debian/Ubuntu, needs root)
 arm-toolchain:

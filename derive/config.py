@@ -246,8 +246,9 @@ class Configuration:
             "reference": hashlib.sha256(self.reference.encode()).hexdigest()
             if self.reference else None,
             # the metadata carries the sets: a changed value must change the hash (else an
-            # on-demand variant cached under the old hash would keep the old values)
-            "description": self.description, "default_set": self.default_set,
+            # on-demand variant cached under the old hash would keep the old values); free
+            # text (description, notes) reaches nothing generated
+            "default_set": self.default_set,
             "parameter_sets": {s: {k: list(v) for k, v in sorted(t.items())}
                                for s, t in sorted(self.parameter_sets.items())},
         }
