@@ -163,15 +163,21 @@ def _derive(cfg: Configuration) -> Derivation:
                             for q, name in system.prescribed.items()]
     if am is None:
         unavailable["assumed_modes"] = assumed_modes_apply(system)
+    chain = None
     if "galerkin" in cfg.methods:
-        chain, _ = build_chain(cfg)
+        try:                   # a variant whose parts have no large-motion model keeps the rest
+            chain, _ = build_chain(cfg)
+        except ValueError as exc:
+            if isinstance(exc, ConfigError):
+                raise
+            unavailable["galerkin"] = str(exc)
+    if chain is not None:
         functions += motion_functions(chain, P, FunctionSpec)   # same symbols by name
-
         methods["galerkin"] = {"n": chain.functions}
     meta = metadata(cfg, system, names, ex, methods, layout, unavailable=unavailable)
     if axial is not None:
         meta["axial"] = axial[1]
-    if "galerkin" in cfg.methods:
+    if chain is not None:
         meta["motion"] = motion_meta(cfg, chain)
     if system.has_load:
         meta["static"] = _static_meta(methods, sorted(loads) if system.fields else [])

@@ -206,7 +206,9 @@ class EulerBernoulliBeam(Component):
         d = "v" if assumptions.get("flapwise") else "w"
         if kind == "tip_deflection":
             return chain.tip["deflection"][d], "length"
-        if kind == "tip_position" and d == "w" and "theta" in chain.joint_of.values():
+        if kind == "tip_position" and d == "v":        # flapwise: y = w (as the linear model)
+            return chain.tip["deflection"][d], "length"
+        if kind == "tip_position" and "theta" in chain.joint_of.values():
             return (chain.reach * chain.coordinate("theta").q
                     + chain.tip["deflection"][d]), "length"
         return super().motion_output(chain, kind, decl, assumptions)

@@ -291,7 +291,8 @@ def section_large_motion(c: Context):
         ax.set(xlabel="t [s]", title="hub angle prescribed" if prescribed else
                "free hub under torque")
         ax.set_ylim(-3 * peak, 3 * peak)
-    axes[0].set_ylabel("tip deflection w(L), rotating frame [m]")
+    for ax in axes:
+        ax.set_ylabel("tip deflection w(L), rotating frame [m]")
     plots.legend(axes[1])
     fig.suptitle("Spin-up, large-motion model (4 clamped–free functions, cvodes)")
     plots.save(fig, c.out / "spinup_large_motion.png")
