@@ -35,30 +35,6 @@ typedef struct {
 #define PHASE_STEP 0.39269908169872414   /* pi / 8 */
 #define GEOMETRIC 0.25
 
-static double det(double* a, int n) {
-  double d = 1.0;
-  for (int k = 0; k < n; ++k) {
-    int piv = k;
-    double big = fabs(a[k + k * n]);
-    for (int i = k + 1; i < n; ++i)
-      if (fabs(a[i + k * n]) > big) { big = fabs(a[i + k * n]); piv = i; }
-    if (big == 0.0) return 0.0;
-    if (piv != k) {
-      for (int j = 0; j < n; ++j) {
-        double t = a[k + j * n]; a[k + j * n] = a[piv + j * n]; a[piv + j * n] = t;
-      }
-      d = -d;
-    }
-    double p = a[k + k * n];
-    d *= p;
-    for (int i = k + 1; i < n; ++i) {
-      double f = a[i + k * n] / p;
-      for (int j = k + 1; j < n; ++j) a[i + j * n] -= f * a[k + j * n];
-    }
-  }
-  return d;
-}
-
 /* LU with partial pivoting in place (column-major); returns det, pivots in piv. */
 static double lu(double* a, int n, int* piv) {
   double d = 1.0;
@@ -108,7 +84,7 @@ static int eval(model_t* m, double lam, const double* p, double* D, double* dD, 
     if (fabs(m->rates[i]) > *rate) *rate = fabs(m->rates[i]);
   memcpy(m->work, m->M, sizeof(double) * n * n);
   if (!dD) {
-    *D = det(m->work, n);
+    *D = lu(m->work, n, m->piv);
     return !isfinite(*D);
   }
   /* Jacobi's formula D' = D tr(M⁻¹ M'), with the LU of M (one factorization, n solves)
@@ -127,7 +103,7 @@ static int eval(model_t* m, double lam, const double* p, double* D, double* dD, 
     for (int r = 0; r < n; ++r) {
       memcpy(m->work, m->M, sizeof(double) * n * n);
       for (int j = 0; j < n; ++j) m->work[r + j * n] = m->dM[r + j * n];
-      s += det(m->work, n);
+      s += lu(m->work, n, m->piv);
     }
     *dD = s;
   }
