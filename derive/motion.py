@@ -37,8 +37,6 @@ import sympy as sp
 
 EPS = sp.Symbol("epsilon_order", positive=True)
 AXES = {"x": 0, "y": 1, "z": 2}
-VECTOR_KEYS = ("int", "int_xi", "tip")          # ∫ψ, ∫ξψ, ψ(1)
-MATRIX_KEYS = ("mass", "stiffness", "slope0", "slope1", "slope2")
 
 
 def axis_rotation(axis: str, angle) -> sp.Matrix:
@@ -92,7 +90,6 @@ class Chain:
     inputs: dict = field(default_factory=dict)
     outputs: dict = field(default_factory=dict)      # name -> (kind, expr, unit)
     constraints: list = field(default_factory=list)  # [(component, g(q))]
-    multipliers: dict = field(default_factory=dict)  # output name -> constraint index
     basis: dict = field(default_factory=dict)        # Symbol -> (direction(s), key, i, j)
     directions: dict = field(default_factory=dict)   # v/w -> {"component", "n", "family", ...}
     tip: dict = field(default_factory=dict)          # body-frame tip position, member data
@@ -186,7 +183,7 @@ class Chain:
                     "values": {P["v"]: tip["v"], P["w"]: tip["w"], D["v"]: tip_rate["v"],
                                D["w"]: tip_rate["w"],
                                U: u_tip if foreshortening else sp.Integer(0)},
-                    "deflection": tip, "component": component}
+                    "deflection": tip}
         self.reach = self.reach + L
 
     def _at_tip(self, expr):

@@ -20,7 +20,7 @@ import sympy as sp
 
 from . import families
 from .components import COMPONENT_TYPES, assembly
-from .motion import MATRIX_KEYS, VECTOR_KEYS, Chain, lagrange
+from .motion import Chain, lagrange
 
 NODES = 64          # Gauss–Legendre nodes of the sampled shapes (products of 6 modes exact)
 
@@ -139,6 +139,7 @@ def motion_meta(cfg, chain: Chain) -> dict:
                            "weight": info["family"]["weight"]}
                        for d, info in chain.directions.items()},
         "families": fams,
-        "basis_keys": {"vector": list(VECTOR_KEYS), "matrix": list(MATRIX_KEYS),
-                       "cross": ["mass_vw"]},
+        # who holds which parameter: {component: {"type", "params": {role: name}}}
+        "components": {c.name: {"type": c.type, "params": dict(sorted(c.params.items()))}
+                       for c in cfg.active_components},
     }

@@ -76,6 +76,8 @@ class Motion:
         self.prescribed_by = {i["prescribes"]: k for k, i in enumerate(self.meta["inputs"])
                               if i["prescribes"]}
         self.held = [n for n in prescribed if n in self.names]
+        # coordinates whose motion is given (held at a rate, or q̈ = u of an input)
+        self.given = self.held + [n for n in self.prescribed_by if n in self.names]
         self.fn = {name: getattr(model.module, name)() for name in
                    ("motion_mass", "motion_bias", "motion_energy", "motion_outputs")
                    + (("motion_constraint",) if self.m else ())}
@@ -141,13 +143,13 @@ class Motion:
             out.update(g=g, G=G[:, self.active], gamma=gamma)
         return out
 
-    def _acceleration_system(self, e, lam=None, stab=BAUMGARTE):
+    def _acceleration_system(self, e, stab=BAUMGARTE):
         """(A, r) with A (q̈, λ) = r: the free rows of Lagrange's equations, q̈ₚ = uₚ (or 0) for
         prescribed coordinates, and the stabilised constraint rows."""
         na = len(self.active)
         A = ca.SX(e["M"])
         r = e["Qu"] - e["h"]
-        for name in self.held + [n for n in self.prescribed_by if n in self.names]:
+        for name in self.given:
             k = self.names.index(name)
             A[k, :] = ca.SX.zeros(1, na)
             A[k, k] = 1
@@ -157,7 +159,7 @@ class Motion:
             return A, r
         G = ca.SX(e["G"])
         Gt = G.T
-        for name in self.held + [n for n in self.prescribed_by if n in self.names]:
+        for name in self.given:
             Gt[self.names.index(name), :] = 0
         alpha, beta = stab
         A = ca.blockcat([[A, -Gt], [G, ca.SX.zeros(self.m, self.m)]])

@@ -41,7 +41,7 @@ def _load(args):
     return model, values, p, Motion(model, functions or None, args.modes)
 
 
-def segments(model, name, nu, extra=()):
+def segments(model, name, extra=()):
     """A configuration maneuver as [(t0, t1, {input index: value})] (``none``: no input)."""
     inputs = [i["name"] for i in model.meta["motion"]["inputs"]]
     out = list(extra)
@@ -71,7 +71,7 @@ def run(args, model, p, motion):
     if name is None and args.input is None:
         name = next((k for k, v in model.meta.get("maneuvers", {}).items()
                      if v["input"] in inputs), None)
-    segs = segments(model, name, len(inputs), extra)
+    segs = segments(model, name, extra)
     t = np.linspace(0.0, args.tfinal, args.points)
     return _solve("large-motion simulation", {}, simulate, motion, t, p, segs)
 

@@ -37,8 +37,7 @@ def linearize(motion, p, u0=None):
                     [e["M"], ca.jacobian(force, e["qd"]), ca.jacobian(force, e["q"])]
                     + ([e["G"]] if motion.m else []))
     out = [np.asarray(v) for v in f(q0, qd0, u0)]
-    held = set(motion.held) | {n for n in motion.prescribed_by if n in motion.names}
-    keep = [k for k, n in enumerate(motion.names) if n not in held]
+    keep = [k for k, n in enumerate(motion.names) if n not in motion.given]
     M, C, K = (a[np.ix_(keep, keep)] for a in out[:3])
     info = {"q0": q0, "qd0": qd0, "lam0": lam0, "names": [motion.names[k] for k in keep]}
     if motion.m:

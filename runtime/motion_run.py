@@ -41,14 +41,14 @@ def _u_at(inputs, tau, nu):
     return u
 
 
-def static_equilibrium(motion, p, u0=None, q_guess=None, rates=None, e=None):
+def static_equilibrium(motion, p, u0=None, e=None):
     """(q₀, λ₀, solved) of the module docstring's static problem (CasADi Newton rootfinder);
     ``e``: the model's expressions at p, when the caller has them."""
     e = motion.expressions(p) if e is None else e
     na = len(motion.names)
     u0 = np.zeros(len(motion.input_names)) if u0 is None else u0
-    q0 = motion.initial_angles(p) if q_guess is None else np.asarray(q_guess, float)
-    qd0 = motion.initial_rates(p) if rates is None else rates
+    q0 = motion.initial_angles(p)
+    qd0 = motion.initial_rates(p)
     coords = [motion.meta["coordinates"][i] for i in motion.active]
     unknown = [k for k, c in enumerate(coords) if c["kind"] == "modal"]
     if motion.m:
@@ -103,14 +103,8 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 500000}
     if signal is not None:
         return _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0)
-    if motion.m:
-        z = ca.SX.sym("z", na + motion.m)
-        dae = {"x": x, "z": z, "p": e["u"], "ode": ca.vertcat(e["qd"], z[:na]),
-               "alg": ca.mtimes(A, z) - r, "quad": power}
-        solver = "idas"
-    else:
-        dae = {"x": x, "p": e["u"], "ode": ca.vertcat(e["qd"], ca.solve(A, r)), "quad": power}
-        solver = "cvodes"
+    dae, solver = _dae(motion, e, A, r, x, power)
+    dae["p"] = e["u"]
     cuts = _piecewise(inputs, t)
     X, W, Z = [np.r_[q0, qd0]], [0.0], []
     state, work = np.r_[q0, qd0], 0.0
@@ -141,7 +135,18 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
         if motion.m:
             z_guess = np.asarray(out["zf"])[:, -1]
     X, W = np.array(X), np.array(W)
-    return _diagnose(motion, p, e, np.array(grid_out), X, W, lam0, Z, inputs)
+    return _diagnose(motion, e, np.array(grid_out), X, W, lam0, Z)
+
+
+def _dae(motion, e, A, r, x, power):
+    """(CasADi DAE dict in x, z, the inputs e["u"], solver): IDAS on A z = r with z = (q̈, λ)
+    under a constraint, else cvodes on q̈ = A⁻¹ r."""
+    na = len(motion.names)
+    if motion.m:
+        z = ca.SX.sym("z", na + motion.m)
+        return {"x": x, "z": z, "ode": ca.vertcat(e["qd"], z[:na]),
+                "alg": ca.mtimes(A, z) - r, "quad": power}, "idas"
+    return {"x": x, "ode": ca.vertcat(e["qd"], ca.solve(A, r)), "quad": power}, "cvodes"
 
 
 def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
@@ -152,14 +157,9 @@ def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
     u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
                        for j in range(U.shape[1])])
     na = len(motion.names)
-    sub = lambda ex: ca.substitute(ex, e["u"], u_t)
-    dae = {"t": tau, "x": x, "quad": sub(power)}
-    if motion.m:
-        z = ca.SX.sym("z", na + motion.m)
-        dae.update(z=z, ode=ca.vertcat(e["qd"], z[:na]), alg=sub(ca.mtimes(A, z) - r))
-    else:
-        dae["ode"] = sub(ca.vertcat(e["qd"], ca.solve(A, r)))
-    solver = "idas" if motion.m else "cvodes"
+    dae, solver = _dae(motion, e, A, r, x, power)
+    dae = {k: (v if k in ("x", "z") else ca.substitute(v, e["u"], u_t)) for k, v in dae.items()}
+    dae["t"] = tau
     X, W, Z = [np.r_[q0, qd0]], [0.0], []
     z0 = np.r_[np.zeros(na), lam0]
     diverged = None
@@ -188,12 +188,12 @@ def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
                 z0 = Z[-1]
     t = t[:len(X)]
     X, W = np.array(X), np.array(W)
-    res = _diagnose(motion, p, e, t, X, W, lam0, Z, ())
+    res = _diagnose(motion, e, t, X, W, lam0, Z)
     res["diverged_at"] = diverged
     return res
 
 
-def _diagnose(motion, p, e, t, X, W, lam0, Z, inputs):
+def _diagnose(motion, e, t, X, W, lam0, Z):
     na = len(motion.names)
     f = ca.Function("post", [e["q"], e["qd"]], [e["T"], e["V"], e["y"]]
                     + ([e["g"]] if motion.m else [])).map(len(X))

@@ -50,19 +50,3 @@ def convergence_index(model, p, segments, t, choices, direction, ns=(1, 2, 3), r
         table[label] = [float(np.trapezoid(np.abs(runs[label][n] - ref), t) / den)
                         if den > 1e-12 * (t[-1] - t[0]) else float("nan") for n in ns]
     return table, runs
-
-
-def frequency_shift(model_keep, model_drop, p, names, tau_values, joint_index):
-    """First linearised frequencies [rad/s] of the constrained model vs a constant joint torque
-    (the arm pressed on the surface), with and without the axial-force terms."""
-    from .motion_linear import linearize, modes
-    out = {"keep": [], "drop": [], "force": []}
-    for tau in tau_values:
-        u0 = np.zeros(len(names))
-        u0[joint_index] = tau
-        for key, model in (("keep", model_keep), ("drop", model_drop)):
-            M, C, K, info = linearize(Motion(model), p, u0)
-            out[key].append(modes(M, C, K)["omega"][:3])
-            if key == "keep":
-                out["force"].append(float(info["lam0"][0]))
-    return {k: np.array(v) for k, v in out.items()}

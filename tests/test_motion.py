@@ -243,3 +243,36 @@ def test_static_sag_cli_without_the_surface(capsys):
     exact = -(v["rho"] * v["A"] * v["g"] * v["L"] ** 4 / (8 * EI)
               + v["m_p"] * v["g"] * v["L"] ** 3 / (3 * EI))
     assert out["static"]["tip_v"] == pytest.approx(exact, rel=1e-3)
+
+
+def test_convergence_index_decreases_with_n(arm):
+    """Seed 003 eq. 4.1 on a short run of the paper's torque: Jₙ(v) of the clamped–free
+    functions decreases for n = 1, 2, 3 against the 4-function model."""
+    from flexsym.runtime.motion_studies import convergence_index
+    man = arm.meta["maneuvers"]["paper"]
+    segs = [(a, b_, {0: u}) for a, b_, u in man["segments"]]
+    table, _ = convergence_index(arm, _params(arm), segs, np.linspace(0, 0.5, 101),
+                                 ["clamped_free"], "v")
+    j = table["clamped_free"]
+    assert j[0] > j[1] > j[2] > 0
+
+
+@pytest.mark.slow
+def test_free_hub_spinup_large_motion():
+    """A free hub driven by J_eff θ̈(t) of the spin-up profile, stiffened: it reaches Ω_s and
+    the tip deflection stays bounded (< 1 m) and returns near 0."""
+    import casadi as ca
+    from flexsym.runtime.varying import spinup_profile
+    _rate, acc = spinup_profile(6.0, 15.0)
+    m = Model("spinup_beam", "galerkin", backend="casadi", assumptions={"prescribed_hub": False})
+    mo = Motion(m)
+    p = m.params()
+    e = mo.expressions(p)
+    k = mo.index("theta")
+    J = float(ca.Function("M", [e["q"]], [e["M"]])(np.zeros(len(mo.names)))[k, k])
+    r = simulate(mo, np.linspace(0, 30, 301), p, signal=lambda s: [J * acc(s)], rtol=1e-8,
+                 atol=1e-10)
+    names = [o["name"] for o in m.meta["motion"]["outputs"]]
+    tip = r["y"][:, names.index("tip_deflection")]
+    assert np.abs(tip).max() < 1.0 and abs(tip[-1]) < 0.05
+    assert r["qd"][-1, k] == pytest.approx(6.0, rel=0.02)

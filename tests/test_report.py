@@ -177,3 +177,15 @@ def test_report_cli_html(tmp_path, monkeypatch, capsys):
     page = (tmp_path / "r" / "report.html").read_text()
     assert "<table>" in page and "<td>1</td>" in page and '<img src="f.png"' in page
     assert (tmp_path / "r" / "report.md").is_file()
+
+
+@pytest.mark.slow
+def test_arm_report_every_section_and_table(tmp_path):
+    """The hu_ulsoy1994 report: every section written, every table renders, Jₙ decreasing
+    wherever defined, the figures written."""
+    text = write_report("constrained_arm", tmp_path, progress=lambda m: None).read_text()
+    assert "Section failed" not in text
+    assert_tables_render(text)
+    assert "| no |" not in text.split("## 3.")[0]
+    for png in ("convergence_index.png", "run.png", "energy_drift.png", "axial_force.png"):
+        assert (tmp_path / png).stat().st_size > 10_000

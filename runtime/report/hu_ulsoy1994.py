@@ -48,6 +48,18 @@ class Context(BaseContext):
         self.segments = [(a, b, {self.inputs.index(man["input"]): u})
                          for a, b, u in man["segments"]]
         self.t = np.linspace(0.0, RUN_END, 401)
+        motion = self.arm.meta["motion"]
+        self.joints = [q["name"] for q in motion["coordinates"] if q["kind"] == "joint"]
+
+    def role(self, ctype, role):
+        """The parameter a component of type ``ctype`` holds in ``role`` (metadata), or None."""
+        return next((comp["params"][role] for comp in
+                     self.arm.meta["motion"]["components"].values()
+                     if comp["type"] == ctype and role in comp["params"]), None)
+
+    def output_of(self, kind):
+        """The output of a kind (``tip_deflection_w``, ...)."""
+        return next(o["name"] for o in self.arm.meta["motion"]["outputs"] if o["kind"] == kind)
 
 
 def _params(c) -> str:
@@ -135,11 +147,13 @@ def _run(c) -> str:
     series = run_outputs(c.arm, r)
     plot_run(c.out / "run.png", c.arm, r, series,
              f"{c.config}: the paper's run ({', '.join(family_label(f) for f in mo.functions.values())})")
+    eta = c.values.get(c.role("flexible_member", "weight_v"), 0.0)
+    tip_w = c.output_of("tip_deflection_w")
     return ("## 3. The paper's run\n\n"
             f"Functions: v {family_label(mo.functions['v'])} (η from the set: "
-            f"{c.values.get('eta_v', 0):g}), w {family_label(mo.functions['w'])}. "
-            f"Contact force {r['lam'].min():.4g} … {r['lam'].max():.4g} N; max |tip_w| "
-            f"{1e3 * np.abs(series['tip_w']).max():.4g} mm; constraint residual max "
+            f"{eta:g}), w {family_label(mo.functions['w'])}. "
+            f"Contact force {r['lam'].min():.4g} … {r['lam'].max():.4g} N; max |{tip_w}| "
+            f"{1e3 * np.abs(series[tip_w]).max():.4g} mm; constraint residual max "
             f"{r['constraint_residual_max']:.2e}; work–energy balance error "
             f"{r['energy_drift']:.2e}.\n\n![run](run.png)\n")
 
@@ -170,8 +184,9 @@ def _drift(c) -> str:
 
 def _axial(c) -> str:
     drop = c.model("galerkin", backend="casadi", assumptions={"axial_force": False})
-    j = c.inputs.index("tau_theta") if "tau_theta" in c.inputs else 1 - c.inputs.index(
-        c.man["input"])
+    # the pressing torque: the torque input the maneuver does not use (the elevation joint)
+    j = next(k for k, i in enumerate(c.arm.meta["motion"]["inputs"])
+             if i["kind"] == "torque" and i["name"] != c.man["input"])
     segs = c.segments + [(0.0, RUN_END + 1.0, {j: PRESS})]
     runs = {}
     for lab, model in (("axial-force terms kept", c.arm), ("dropped", drop)):
@@ -190,12 +205,13 @@ def _axial(c) -> str:
             M, C, K, info = linearize(Motion(model), c.p, u0)
             w.append(modes(M, C, K)["omega"][:2])
         rows.append([tau, float(info["lam0"][0]), *w[0], *w[1]])
-    dw = np.abs(s0["tip_w"] - s1["tip_w"]).max()
+    tip_w = c.output_of("tip_deflection_w")
+    dw = np.abs(s0[tip_w] - s1[tip_w]).max()
     return ("## 5. Axial-force terms under heavy contact (§ 5.2)\n\n"
             f"The run of § 3 with the elevation joint pressing the tip on the plane "
             f"(τ_θ = {PRESS:g} N·m): contact force ≈ {r0['lam'].mean():.4g} N. Keeping vs "
             "dropping the foreshortening (assumption axial_force) changes the horizontal tip "
-            f"deflection by up to {1e3 * dw:.3g} mm (of {1e3 * np.abs(s0['tip_w']).max():.3g}"
+            f"deflection by up to {1e3 * dw:.3g} mm (of {1e3 * np.abs(s0[tip_w]).max():.3g}"
             " mm). Linearised frequencies on the plane vs the pressing torque:\n\n"
             + _table(["τ_θ [N·m]", "λ₀ [N]", "ω₁ kept [rad/s]", "ω₂ kept", "ω₁ dropped",
                       "ω₂ dropped"], rows) + "\n![axial](axial_force.png)\n")
@@ -218,16 +234,24 @@ def _modes(c) -> str:
 
 
 def _rotating(c) -> str:
-    v = dict(c.values, g=0.0, m_p=0.0, theta0=0.0, L1=0.0)
+    fm = {r: c.role("flexible_member", r) for r in ("modulus", "second_moment_v", "density",
+                                                      "area", "length")}
+    zero = [c.role("gravity", "acceleration"), c.role("tip_mass", "mass"),
+            c.role("rigid_member", "length")] + [q["initial"] for q in
+                                                  c.arm.meta["motion"]["coordinates"]
+                                                  if q["kind"] == "joint"]
+    v = dict(c.values, **{name: 0.0 for name in zero if name})
     p = c.arm.params(v)
-    EI, rA, L = v["E"] * v["I_z"], v["rho"] * v["A"], v["L"]
+    EI = v[fm["modulus"]] * v[fm["second_moment_v"]]
+    rA, L = v[fm["density"]] * v[fm["area"]], v[fm["length"]]
     scale = np.sqrt(EI / (rA * L ** 4))
     path = c.arm.folder / "reference.toml"
     ref = tomllib.loads(path.read_text()) if path.exists() else None
     rows, errs = [], []
     for gamma in (0.0, 3.0, 6.0, 9.0, 12.0):
         mo = Motion(c.arm, {"v": "clamped_free", "w": "clamped_free"}, constrained=False,
-                    hold={"phi": gamma * scale, "theta": 0.0})
+                    hold={j: (gamma * scale if k == 0 else 0.0)
+                          for k, j in enumerate(c.joints)})
         M, C, K, _i = linearize(mo, p)
         w = modes(M, C, K)["omega"] / scale
         rows.append([gamma, *w[:5]])

@@ -18,7 +18,6 @@ Times are best of 3 (1 with ``--quick``); the ratio printed is peer / flexsym.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 import sympy as sp
@@ -32,16 +31,9 @@ from flexsym.runtime.motion import Motion
 from flexsym.runtime.motion_run import simulate
 from flexsym.runtime.varying import spinup_profile
 
+from bench_linear_sim import best_of     # the same best-of-N timer (this folder)
+
 CONFIG = "spinup_beam"
-
-
-def best_of(fn, repeat):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def lambdified(model, motion, p):
