@@ -10,15 +10,21 @@ q̇₀ = 0 (prescribed joints: their steady rate, so that G q̇₀ = 0 must hold
 
 Diagnostics: ``constraint_residual_max`` = max |g(q)| on the output grid; ``energy_drift`` =
 max |E(t) − E(0) − ∫₀ᵗ uᵀQᵀq̇ dτ| / max E, E = T + V − min V shifted so that it is the
-mechanical energy above its lowest value on the run (the input power integrated as an IDAS or
-cvodes quadrature, the same tolerances).
+mechanical energy above its lowest value on the run (the input work W, Ẇ = uᵀQᵀq̇, integrated as
+one more state — a separate quadrature would evaluate the model twice per step — under the
+same tolerances).
+
+Multistep method of the ODE (no constraint): Adams–Moulton by default — a structure's modes are
+lightly damped, so the steps are set by accuracy on its fastest excited mode, where Adams takes
+a third fewer steps than BDF (spin-up benchmark: 2067 vs 3095 steps) — or ``method="bdf"``
+for a stiff model (a very stiff member, friction). IDAS (the constrained DAE) is always BDF.
 """
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
 
-from .errors import SolverError
+from .errors import ConfigError, SolverError
 from .motion import BAUMGARTE, wrap
 
 CHUNK = 25          # output points per integrator call of a smooth-input run
@@ -84,9 +90,12 @@ def static_equilibrium(motion, p, u0=None, e=None):
     return q, sol[len(unknown):], unknown
 
 
-def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, signal=None):
+def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, signal=None,
+             method="adams"):
     """The run on the output grid t: ``inputs`` segments [(t0, t1, {input index: value})], or
-    ``signal(τ)`` → u (a smooth input, sampled 8× finer than t, cubic B-spline interpolant).
+    ``signal(τ)`` → u (a smooth input, sampled 8× finer than t, cubic B-spline interpolant;
+    called once on the array of sample times when it accepts one); ``method``: "adams" or
+    "bdf" for the ODE (module docstring).
 
     Returns a dict: t, q (len(t) × n), qd, lam (len(t) × m), y (declared outputs), energy,
     work, and the diagnostics of the module docstring."""
@@ -98,16 +107,21 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
     qd0 = motion.initial_rates(p)
     na = len(motion.names)
     A, r = motion._acceleration_system(e, stab=stab)
-    x = ca.vertcat(e["q"], e["qd"])
+    work_state = ca.SX.sym("W")
+    x = ca.vertcat(e["q"], e["qd"], work_state)
     power = ca.dot(e["Qu"], e["qd"])
+    if method not in ("adams", "bdf"):
+        raise ConfigError(f"unknown multistep method {method!r} (adams or bdf)")
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 500000}
+    if not motion.m:
+        opts["linear_multistep_method"] = method
     if signal is not None:
         return _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0)
     dae, solver = _dae(motion, e, A, r, x, power)
     dae["p"] = e["u"]
     cuts = _piecewise(inputs, t)
-    X, W, Z = [np.r_[q0, qd0]], [0.0], []
-    state, work = np.r_[q0, qd0], 0.0
+    X, Z = [np.r_[q0, qd0, 0.0]], []
+    state = X[0]
     z_guess = np.r_[np.zeros(na), lam0]
     grid_out = [t[0]]
     for a, b in zip(cuts[:-1], cuts[1:]):
@@ -123,36 +137,33 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
         except RuntimeError as exc:
             raise wrap(f"{motion.model.name}: {solver}", exc) from None
         xf = np.asarray(out["xf"])
-        qf = np.asarray(out["qf"]).ravel() + work
         for k, s in enumerate(grid):
             if s in pts:
                 X.append(xf[:, k])
-                W.append(qf[k])
                 grid_out.append(s)
                 if motion.m:
                     Z.append(np.asarray(out["zf"])[:, k])
-        state, work = xf[:, -1], qf[-1]
+        state = xf[:, -1]
         if motion.m:
             z_guess = np.asarray(out["zf"])[:, -1]
-    X, W = np.array(X), np.array(W)
-    return _diagnose(motion, e, np.array(grid_out), X, W, lam0, Z)
+    return _diagnose(motion, e, np.array(grid_out), np.array(X), lam0, Z)
 
 
 def _dae(motion, e, A, r, x, power):
-    """(CasADi DAE dict in x, z, the inputs e["u"], solver): IDAS on A z = r with z = (q̈, λ)
-    under a constraint, else cvodes on q̈ = A⁻¹ r."""
+    """(CasADi DAE dict in x = (q, q̇, W), z, the inputs e["u"], solver): IDAS on A z = r with
+    z = (q̈, λ) under a constraint, else cvodes on q̈ = A⁻¹ r; Ẇ = power."""
     na = len(motion.names)
     if motion.m:
         z = ca.SX.sym("z", na + motion.m)
-        return {"x": x, "z": z, "ode": ca.vertcat(e["qd"], z[:na]),
-                "alg": ca.mtimes(A, z) - r, "quad": power}, "idas"
-    return {"x": x, "ode": ca.vertcat(e["qd"], ca.solve(A, r)), "quad": power}, "cvodes"
+        return {"x": x, "z": z, "ode": ca.vertcat(e["qd"], z[:na], power),
+                "alg": ca.mtimes(A, z) - r}, "idas"
+    return {"x": x, "ode": ca.vertcat(e["qd"], ca.solve(A, r), power)}, "cvodes"
 
 
 def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
     """The run with a smooth input u(t) (CasADi interpolants of its samples)."""
     tf = np.linspace(t[0], t[-1], 8 * (len(t) - 1) + 1)
-    U = np.array([np.atleast_1d(signal(s)) for s in tf], float).reshape(len(tf), -1)
+    U = _samples(signal, tf)
     tau = ca.SX.sym("t")
     u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
                        for j in range(U.shape[1])])
@@ -160,14 +171,13 @@ def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
     dae, solver = _dae(motion, e, A, r, x, power)
     dae = {k: (v if k in ("x", "z") else ca.substitute(v, e["u"], u_t)) for k, v in dae.items()}
     dae["t"] = tau
-    X, W, Z = [np.r_[q0, qd0]], [0.0], []
+    X, Z = [np.r_[q0, qd0, 0.0]], []
     z0 = np.r_[np.zeros(na), lam0]
     diverged = None
     try:                                   # the whole grid at once ...
         F = ca.integrator("motion", solver, dae, float(t[0]), [float(s) for s in t[1:]], opts)
         out = F(x0=X[0], **({"z0": z0} if motion.m else {}))
         X += list(np.asarray(out["xf"]).T)
-        W += list(np.asarray(out["qf"]).ravel())
         Z += list(np.asarray(out["zf"]).T) if motion.m else []
     except RuntimeError:                   # ... else in chunks, up to where it fails
         for lo in range(0, len(t) - 1, CHUNK):
@@ -182,19 +192,33 @@ def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
                 diverged = float(t[lo])
                 break
             X += list(np.asarray(out["xf"]).T)
-            W += list(np.asarray(out["qf"]).ravel() + W[-1])
             if motion.m:
                 Z += list(np.asarray(out["zf"]).T)
                 z0 = Z[-1]
     t = t[:len(X)]
-    X, W = np.array(X), np.array(W)
-    res = _diagnose(motion, e, t, X, W, lam0, Z)
+    res = _diagnose(motion, e, t, np.array(X), lam0, Z)
     res["diverged_at"] = diverged
     return res
 
 
-def _diagnose(motion, e, t, X, W, lam0, Z):
+def _samples(signal, tf):
+    """u at the times tf (rows): one call on the array when ``signal`` takes one (checked
+    against scalar calls at both ends), else a call per time."""
+    scalar = lambda s: np.atleast_1d(np.asarray(signal(s), float)).ravel()
+    try:
+        U = np.asarray(signal(tf), float)
+        U = U.reshape(1, -1) if U.ndim == 1 else U
+        if U.ndim == 2 and U.shape[1] == tf.size > 1 and all(
+                np.allclose(U[:, k], scalar(tf[k]), rtol=1e-12, atol=0.0) for k in (0, -1)):
+            return U.T.copy()
+    except (TypeError, ValueError):
+        pass
+    return np.array([scalar(s) for s in tf]).reshape(len(tf), -1)
+
+
+def _diagnose(motion, e, t, X, lam0, Z):
     na = len(motion.names)
+    X, W = X[:, :-1], X[:, -1]
     f = ca.Function("post", [e["q"], e["qd"]], [e["T"], e["V"], e["y"]]
                     + ([e["g"]] if motion.m else [])).map(len(X))
     out = [np.asarray(v) for v in f(X[:, :na].T, X[:, na:].T)]

@@ -73,14 +73,22 @@ def simulate_varying(model, t, params, inputs, rtol=1e-8, atol=1e-10):
     return t, (C @ Q).T
 
 
+def _scalar(a):
+    """A float for a 0-d result, the array otherwise."""
+    return float(a) if a.ndim == 0 else a
+
+
 def spinup_profile(rate, period):
     """θ̇(t) = (Ω_s/T)(t − (T/2π) sin(2πt/T)) for t < T, Ω_s after, and θ̈(t) (Kane, Ryan &
-    Banerjee 1987): a smooth spin-up from rest to Ω_s in T."""
+    Banerjee 1987): a smooth spin-up from rest to Ω_s in T (both take a time or an array
+    of times)."""
     def theta_dot(tau):
-        if tau >= period:
-            return rate
-        return rate / period * (tau - period / (2 * np.pi) * np.sin(2 * np.pi * tau / period))
+        tau = np.asarray(tau, float)
+        ramp = rate / period * (tau - period / (2 * np.pi) * np.sin(2 * np.pi * tau / period))
+        return _scalar(np.where(tau >= period, rate, ramp))
 
     def theta_ddot(tau):
-        return 0.0 if tau >= period else rate / period * (1 - np.cos(2 * np.pi * tau / period))
+        tau = np.asarray(tau, float)
+        ramp = rate / period * (1 - np.cos(2 * np.pi * tau / period))
+        return _scalar(np.where(tau >= period, 0.0, ramp))
     return theta_dot, theta_ddot

@@ -6,7 +6,7 @@ Model: spinup_beam by the galerkin method (4 clamped–free functions, the fores
 the hub angle prescribed along Kane, Ryan & Banerjee's spin-up (Ω_s = 6 rad/s, T = 15 s),
 t = 0..30 s, 301 samples (``--quick``: 0..15 s, 151).
 
-- flexsym: :func:`flexsym.runtime.motion_run.simulate` (CasADi cvodes on the generated
+- flexsym: :func:`flexsym.runtime.motion_run.simulate` (CasADi cvodes, Adams, on the generated
   Lagrange equations, Jacobian by algorithmic differentiation), rtol 1e-8;
 - reference: the same at rtol 1e-12, atol 1e-14;
 - peer: scipy ``solve_ivp`` — RK45, DOP853, LSODA, Radau, BDF — on the same equations
