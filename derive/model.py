@@ -228,7 +228,11 @@ def _exact_functions(system, ex, ex_c, P):
                      [L, P], [("M", ex.matrix.subs(sub)), ("B", ex.rhs.subs(sub)),
                               ("C", C.subs(sub)), ("G", G.subs(sub)),
                               ("rates", rates.subs(sub))],
-                     [("dM", "M", "lam")])]
+                     [("dM", "M", "lam")]),
+        FunctionSpec("characteristic_value",
+                     "M(λ) and the phase rates alone: the root walks' and the root-count "
+                     "certificate's evaluations, which need no derivative and no B, C, G.",
+                     [L, P], [("M", ex.matrix.subs(sub)), ("rates", rates.subs(sub))])]
     if ex_c is not None:
         C_c = _stack(ex_c.outputs, n)
         Mr, Mi = _complex_parts(ex_c.matrix, a, b)

@@ -1,10 +1,11 @@
 /* Continuation of the roots of D(λ) = det M(λ) along lines of parameter points, with a
  * root-count certificate per point (runtime/continuation.py builds and calls this file).
  *
- * Generic: M, dM/dλ and the fields' phase rates come from the generated CasADi function
- * `characteristic` (λ, p) -> (M, B, C, G, rates, dM), handed over as a function pointer with its
- * sizes; the cold root finder of the generated library is the fallback. Nothing here knows a
- * configuration.
+ * Generic: M, dM/dλ and the fields' phase rates come from the generated CasADi functions
+ * `characteristic` (λ, p) -> (M, B, C, G, rates, dM) — Newton — and `characteristic_value`
+ * (λ, p) -> (M, rates) — the certificate's sign walk, which needs no derivative — handed over
+ * as function pointers with their sizes; the cold root finder of the generated library is the
+ * fallback. Nothing here knows a configuration.
  *
  * Per point: seeds = the previous points' roots, extrapolated (quadratically) along the line; Newton
  * on D/D' from each; then the certificate — the sign changes of D on the phase-rule grid
@@ -24,7 +25,7 @@ typedef int (*coldfun)(const double* p, int k, double lam_min, double lam_max, d
                        double tol, double* roots);
 
 typedef struct {
-  cfun f;
+  cfun f, fv;                      /* characteristic, characteristic_value */
   int n, nb, nc, ng, nf;           /* M is n x n; B, C, G, rates sizes */
   double *M, *B, *C, *G, *rates, *dM, *work, *w;
   cint* iw;
@@ -36,7 +37,8 @@ typedef struct {
 #define GEOMETRIC 0.25
 
 /* LU with partial pivoting in place (column-major); returns det, pivots in piv. */
-static double lu(double* a, int n, int* piv) {
+static inline __attribute__((always_inline)) double lu_n(double* restrict a, const int n,
+                                                          int* restrict piv) {
   double d = 1.0;
   for (int k = 0; k < n; ++k) {
     int p = k;
@@ -53,51 +55,77 @@ static double lu(double* a, int n, int* piv) {
     }
     double pk = a[k + k * n];
     d *= pk;
-    for (int i = k + 1; i < n; ++i) {
-      double f = a[i + k * n] /= pk;
-      for (int j = k + 1; j < n; ++j) a[i + j * n] -= f * a[k + j * n];
+    for (int i = k + 1; i < n; ++i) a[i + k * n] /= pk;   /* independent: pipelined */
+    for (int j = k + 1; j < n; ++j) {                     /* column by column: contiguous */
+      double akj = a[k + j * n];
+      for (int i = k + 1; i < n; ++i) a[i + j * n] -= a[i + k * n] * akj;
     }
   }
   return d;
 }
 
-/* Solve (LU) x = b in place, with the pivots of lu(). */
-static void lu_solve(const double* a, int n, const int* piv, double* b) {
-  for (int k = 0; k < n; ++k)          /* every row swap first: lu() swapped whole rows */
-    if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
-  for (int k = 0; k < n; ++k)
-    for (int i = k + 1; i < n; ++i) b[i] -= a[i + k * n] * b[k];
-  for (int k = n - 1; k >= 0; --k) {
-    b[k] /= a[k + k * n];
-    for (int i = 0; i < k; ++i) b[i] -= a[i + k * n] * b[k];
+/* lu() with the size a compile-time constant up to 12 (the compiler unrolls and schedules
+ * the short loops: 4 % of the continuation's time on a 6 x 6 boundary matrix). */
+#define LU_CASE(N) case N: return lu_n(a, N, piv);
+static double lu(double* restrict a, int n, int* restrict piv) {
+  switch (n) {
+    LU_CASE(2) LU_CASE(3) LU_CASE(4) LU_CASE(5) LU_CASE(6) LU_CASE(7)
+    LU_CASE(8) LU_CASE(9) LU_CASE(10) LU_CASE(11) LU_CASE(12)
+    default: return lu_n(a, n, piv);
   }
+}
+#undef LU_CASE
+
+/* tr(M⁻¹ B) from the LU of M (lu()), B overwritten: the row swaps, then forward and back
+ * substitution for all n columns at once — the columns are independent chains, so the
+ * substitutions pipeline instead of waiting on one column's dependencies — and the back
+ * substitution of column c stops at row c, all the trace needs. */
+static double trace_solve(const double* restrict a, int n, const int* restrict piv,
+                          double* restrict b) {
+  for (int k = 0; k < n; ++k)          /* every row swap first: lu() swapped whole rows */
+    if (piv[k] != k)
+      for (int c = 0; c < n; ++c) {
+        double t = b[k + c * n]; b[k + c * n] = b[piv[k] + c * n]; b[piv[k] + c * n] = t;
+      }
+  for (int k = 0; k < n; ++k)
+    for (int i = k + 1; i < n; ++i) {
+      double l = a[i + k * n];
+      for (int c = 0; c < n; ++c) b[i + c * n] -= l * b[k + c * n];
+    }
+  double tr = 0.0;
+  for (int k = n - 1; k >= 0; --k) {
+    double inv = 1.0 / a[k + k * n];
+    for (int c = 0; c <= k; ++c) {
+      double s = b[k + c * n];
+      for (int j = k + 1; j < n; ++j) s -= a[k + j * n] * b[j + c * n];
+      b[k + c * n] = s * inv;
+    }
+    tr += b[k + k * n];
+  }
+  return tr;
 }
 
 /* D, (dD when not NULL) D' and the largest phase rate at λ; 1 on failure. */
 static int eval(model_t* m, double lam, const double* p, double* D, double* dD, double* rate) {
   const double* arg[2] = {&lam, p};
   double* res[6] = {m->M, m->B, m->C, m->G, m->rates, m->dM};
+  double* res_v[2] = {m->M, m->rates};
   int n = m->n;
-  if (m->f(arg, res, m->iw, m->w, 0)) return 1;
+  if (dD ? m->f(arg, res, m->iw, m->w, 0) : m->fv(arg, res_v, m->iw, m->w, 0)) return 1;
   *rate = 0.0;
   for (int i = 0; i < m->nf; ++i)
     if (fabs(m->rates[i]) > *rate) *rate = fabs(m->rates[i]);
-  memcpy(m->work, m->M, sizeof(double) * n * n);
-  if (!dD) {
-    *D = lu(m->work, n, m->piv);
+  if (!dD) {                          /* M is not needed after its determinant */
+    *D = lu(m->M, n, m->piv);
     return !isfinite(*D);
   }
+  memcpy(m->work, m->M, sizeof(double) * n * n);
   /* Jacobi's formula D' = D tr(M⁻¹ M'), with the LU of M (one factorization, n solves)
    * instead of n determinants; a singular pivot falls back to the row-replacement sum */
   *D = lu(m->work, n, m->piv);
   if (*D != 0.0 && isfinite(*D)) {
-    double tr = 0.0;
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < n; ++i) m->col[i] = m->dM[i + j * n];
-      lu_solve(m->work, n, m->piv, m->col);
-      tr += m->col[j];
-    }
-    *dD = *D * tr;
+    memcpy(m->col, m->dM, sizeof(double) * n * n);
+    *dD = *D * trace_solve(m->work, n, m->piv, m->col);
   } else {
     double s = 0.0;
     for (int r = 0; r < n; ++r) {
@@ -195,19 +223,20 @@ static int advance(model_t* m, const double* p, int k, const double* seed, doubl
 
 /* Lines of n_line points each (P row-major, n_lines * n_line rows of n_params); roots
  * (rows, k); status per row: 0 continued + certified, 1 cold walk, -1 cold walk found < k. */
-int flexsym_continue_lines(cfun f, coldfun cold, const int* sizes, int n_lines, int n_line,
+int flexsym_continue_lines(cfun f, cfun fv, coldfun cold, const int* sizes, int n_lines,
+                           int n_line,
                            int n_params, const double* P, int k, double lam_min,
                            double lam_max, double step, double tol, double* roots,
                            int* status) {
   model_t m;
-  m.f = f;
+  m.f = f; m.fv = fv;
   m.n = sizes[0]; m.nb = sizes[1]; m.nc = sizes[2]; m.ng = sizes[3]; m.nf = sizes[4];
   int n = m.n;
   double* buf = malloc(sizeof(double) * (3 * n * n + m.nb + m.nc + m.ng + m.nf + sizes[6] + 1));
   cint* iw = malloc(sizeof(cint) * (sizes[5] + 1));
   double* seed = malloc(sizeof(double) * k);
   int* piv = malloc(sizeof(int) * (n + 1));
-  double* col = malloc(sizeof(double) * (n + 1));
+  double* col = malloc(sizeof(double) * (n * n + 1));
   if (!buf || !iw || !seed || !piv || !col) {
     free(buf); free(iw); free(seed); free(piv); free(col);
     return -1;

@@ -7,7 +7,7 @@ walk's trough probe for a pair between two nodes) number exactly k, one bracket 
 continued root — and where it fails (Newton diverges, roots veer closer than a grid step, the
 count differs) the point is solved by the cold bracketing walk of the generated library. The
 algorithm is ``continuation.c`` beside this file, generic over the generated
-``characteristic`` function; it is compiled once per source hash into the flexsym cache.
+``characteristic`` (Newton) and ``characteristic_value`` (the certificate) functions; it is compiled once per source hash into the flexsym cache.
 
     roots, status = continue_grid(model, P, k, n_line)   # P: (lines · n_line, parameters)
     # status: 0 continued + certified, 1 cold walk, -1 fewer than k roots (NaN)
@@ -58,7 +58,7 @@ def _library() -> ctypes.CDLL:
     h = ctypes.CDLL(str(lib))
     dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
     f = h.flexsym_continue_lines
-    f.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ip, ctypes.c_int, ctypes.c_int, ctypes.c_int,
+    f.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ip, ctypes.c_int, ctypes.c_int, ctypes.c_int,
                   dp, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double,
                   ctypes.c_double, dp, ip]
     f.restype = ctypes.c_int
@@ -73,14 +73,16 @@ def continue_grid(model, P, k, n_line, lam_max=None):
     if P.ndim != 2 or P.shape[1] != len(model.parameter_names) or len(P) % n_line:
         raise ConfigError(f"P must be (lines · {n_line}, {len(model.parameter_names)})")
     lib = ctypes.CDLL(model._library())              # compiled once per input hash
-    fn = model.function("characteristic")
+    fn, fv = model.function("characteristic"), model.function("characteristic_value")
     sizes = [fn.nnz_out(i) for i in range(5)]
-    sizes = (ctypes.c_int * 7)(int(np.sqrt(fn.nnz_out(0))), *sizes[1:], fn.sz_iw(), fn.sz_w())
+    sizes = (ctypes.c_int * 7)(int(np.sqrt(fn.nnz_out(0))), *sizes[1:],
+                               max(fn.sz_iw(), fv.sz_iw()), max(fn.sz_w(), fv.sz_w()))
     roots = np.zeros((len(P), k))
     status = np.zeros(len(P), dtype=np.intc)
     dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
     rc = _library().flexsym_continue_lines(
         ctypes.cast(getattr(lib, f"{model.name}_characteristic"), ctypes.c_void_p),
+        ctypes.cast(getattr(lib, f"{model.name}_characteristic_value"), ctypes.c_void_p),
         ctypes.cast(getattr(lib, f"{model.name}_eigenvalues"), ctypes.c_void_p), sizes,
         len(P) // n_line, n_line, P.shape[1], P.ctypes.data_as(dp), k, ROOT_LAM_MIN,
         lam_max or model.meta["lambda_max"], ROOT_STEP, ROOT_TOL, roots.ctypes.data_as(dp),

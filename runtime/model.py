@@ -236,7 +236,7 @@ class Model:
     def phase_rate(self, lam, p):
         """Largest dΛ/dλ over the fields' wavenumbers (1 for a beam, 2√β λ for a shaft)."""
         lam = np.atleast_1d(np.asarray(lam, float))
-        rates = self._mapped("characteristic", lam.size)(lam.reshape(1, -1), p)[4].full()
+        rates = self._mapped("characteristic_value", lam.size)(lam.reshape(1, -1), p)[1].full()
         return np.max(np.abs(rates), axis=0)
 
     def D(self, lam, p):

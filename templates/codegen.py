@@ -127,14 +127,15 @@ def generate(cfg, progress=None) -> dict:
     meta["input_hash"] = digest
     meta["versions"] = versions()
     meta["functions"] = fdocs
-    char = next((f for f in functions if f.name() == f"{prefix}_characteristic"), None)
-    char_info = {"n_in": char.n_in(), "n_out": char.n_out(), "sz_iw": char.sz_iw(),
-                 "sz_w": char.sz_w()} if char is not None else None
+    sizes = {f.name(): {"n_in": f.n_in(), "n_out": f.n_out(), "sz_iw": f.sz_iw(),
+                        "sz_w": f.sz_w()} for f in functions}
+    char_info = sizes.get(f"{prefix}_characteristic")
+    value_info = sizes.get(f"{prefix}_characteristic_value")
     ctx = dict(config=cfg.name, prefix=prefix, P=prefix.upper(), input_hash=digest,
                params=der.parameters, inputs=[i["name"] for i in meta["inputs"]],
                outputs=[o["name"] for o in meta["outputs"]],
                coords=[c["name"] for c in meta["coordinates"]], exact=meta["exact"],
-               n_fields=len(meta["fields"]), functions=fdocs, char=char_info,
+               n_fields=len(meta["fields"]), functions=fdocs, char=char_info, charv=value_info,
                guard=f"FLEXSYM_{prefix.upper()}_H")
     for template, out in (("c/header.h.j2", f"{prefix}.h"),
                           ("c/wrapper.c.j2", f"{prefix}_wrapper.c"),
