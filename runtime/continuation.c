@@ -276,4 +276,3 @@ int flexsym_continue_lines(cfun f, cfun fv, coldfun cold, const int* sizes, int 
   return 0;
 }
 
-const char* flexsym_continuation_hash(void) { return FLEXSYM_SOURCE_HASH; }

@@ -15,18 +15,13 @@ algorithm is ``continuation.c`` beside this file, generic over the generated
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import shutil
-import subprocess
-import tempfile
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from . import loader
-from .errors import BuildError, ConfigError
+from .errors import ConfigError
 
 SOURCE = Path(__file__).with_name("continuation.c")
 CONTINUED, COLD, FEWER = 0, 1, -1
@@ -35,26 +30,7 @@ CONTINUED, COLD, FEWER = 0, 1, -1
 @lru_cache(maxsize=None)
 def _library() -> ctypes.CDLL:
     """The compiled helper (built once per source hash, verified like the model libraries)."""
-    src = SOURCE.read_bytes()
-    digest = hashlib.sha256(src).hexdigest()
-    build = loader.cache_root() / "lib" / f"continuation-{digest[:16]}"
-    lib = build / "libflexsym_continuation.so"
-    if not loader._verified(lib, digest):
-        cc = os.environ.get("CC", "gcc")
-        if shutil.which(cc) is None:
-            raise BuildError("no C compiler found (install gcc)")
-        build.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=".build.", dir=build))
-        try:
-            out = tmp / lib.name
-            res = subprocess.run([cc, "-O2", "-fPIC", "-shared", "-std=c99",
-                                  f'-DFLEXSYM_SOURCE_HASH="{digest}"', "-o", str(out),
-                                  str(SOURCE), "-lm"], capture_output=True, text=True)
-            if res.returncode != 0:
-                raise BuildError(f"gcc failed for continuation.c: {res.stderr.strip()[-200:]}")
-            loader.install(lib, out.read_bytes(), digest)
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
+    lib = loader.compiled_source("flexsym_continuation", SOURCE.read_text())
     h = ctypes.CDLL(str(lib))
     dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
     f = h.flexsym_continue_lines

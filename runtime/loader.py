@@ -184,6 +184,39 @@ def _build(folder: Path, name: str, digest: str, build: Path, lib: Path, progres
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def compiled_source(tag: str, source: str, optimize: str = "-O2", progress=None) -> Path:
+    """The shared library of a C ``source`` that flexsym itself writes at run time (the
+    continuation algorithm, a large-motion model's residual): built by gcc once per sha256 of
+    the source into ``<cache>/lib/<tag>-<hash>/lib<tag>.so`` and verified like the model
+    libraries (the hash is compiled in as ``FLEXSYM_SOURCE_HASH``)."""
+    digest = hashlib.sha256(source.encode()).hexdigest()
+    build = cache_root() / "lib" / f"{tag}-{digest[:16]}"
+    lib = build / f"lib{tag}.so"
+    if _verified(lib, digest):
+        return lib
+    cc = os.environ.get("CC", "gcc")
+    if shutil.which(cc) is None:
+        raise BuildError("no C compiler found (install gcc)")
+    if progress:
+        progress(f"compiling {tag} ({digest[:12]}) with gcc {optimize} (once)")
+    build.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".build.", dir=build))
+    try:
+        src, out = tmp / f"{tag}.c", tmp / lib.name
+        src.write_text(source + "\nconst char* flexsym_source_hash(void) "
+                       "{ return FLEXSYM_SOURCE_HASH; }\n")
+        res = subprocess.run([cc, optimize, "-fPIC", "-shared", "-std=c99",
+                              f'-DFLEXSYM_SOURCE_HASH="{digest}"', "-o", str(out), str(src),
+                              "-lm"], capture_output=True, text=True)
+        if res.returncode != 0:
+            last = (res.stderr.strip().splitlines() or ["(no output)"])[-1]
+            raise BuildError(f"gcc failed for {tag}: {last[:200]}")
+        install(lib, out.read_bytes(), digest)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return lib
+
+
 def install(lib: Path, data: bytes, digest: str) -> None:
     """Put a built library in place with its record (size, sha256, input hash): each written
     to a temporary file beside it, then os.replace'd — the library first, so a reader sees the

@@ -11,8 +11,9 @@ approximating functions and number of functions per direction.
   q̈ = u (or q̈ = 0 at their steady rate) in place of their equation.
 - Constraints: the index-1 DAE of Baumgarte's stabilisation, g̈ + 2αġ + β²g = 0 with z = (q̈, λ),
   solved by IDAS; without constraints the ODE by cvodes. The integrators use the generated
-  CasADi module's SX Functions (algorithmic derivatives); the compiled C holds the same
-  Functions for export.
+  CasADi module's SX Functions (algorithmic derivatives), or with ``compiled=True`` the same
+  residual compiled by gcc (:mod:`.motion_compiled`); the generated C library holds the
+  model's Functions for export.
 """
 from __future__ import annotations
 
@@ -41,10 +42,15 @@ class Motion:
     hold : dict, optional
         joints held at a steady rate instead of moving freely: {name: rate [rad/s]} (what
         ``prescribed_joints`` does, chosen at run time).
+    compiled : bool
+        the integrators call a compiled residual (:mod:`.motion_compiled`: gcc once per
+        model structure, then 4–5× faster) instead of CasADi's SX virtual machine.
     """
 
-    def __init__(self, model, functions=None, modes=None, constrained=True, hold=None):
+    def __init__(self, model, functions=None, modes=None, constrained=True, hold=None,
+                 compiled=False):
         self.model = model
+        self.compiled = bool(compiled)
         self.meta = model.meta.get("motion")
         if self.meta is None:
             raise ConfigError(f"{model.name}: no large-motion (galerkin) model")
@@ -165,6 +171,20 @@ class Motion:
         A = ca.blockcat([[A, -Gt], [G, ca.SX.zeros(self.m, self.m)]])
         rc = -e["gamma"] - 2 * alpha * ca.mtimes(G, e["qd"]) - beta ** 2 * e["g"]
         return A, ca.vertcat(r, rc)
+
+    def power(self, e, qdd, lam=None):
+        """Power of everything that does work on the model: uᵀQᵀq̇ plus, on each prescribed
+        coordinate, its reaction Rₖ q̇ₖ, Rₖ = (M q̈ + h − Q u − Gᵀλ)ₖ (the generalized force
+        that enforces the prescription; the ideal constraint's λ does no work)."""
+        p = ca.dot(e["Qu"], e["qd"])
+        if self.given:
+            R = ca.mtimes(e["M"], qdd) + e["h"] - e["Qu"]
+            if lam is not None and self.m:
+                R = R - ca.mtimes(e["G"].T, lam)
+            for name in self.given:
+                k = self.names.index(name)
+                p = p + R[k] * e["qd"][k]
+        return p
 
     def index(self, name) -> int:
         """Position of a coordinate among the active ones."""

@@ -10,8 +10,9 @@ q̇₀ = 0 (prescribed joints: their steady rate, so that G q̇₀ = 0 must hold
 
 Diagnostics: ``constraint_residual_max`` = max |g(q)| on the output grid; ``energy_drift`` =
 max |E(t) − E(0) − ∫₀ᵗ uᵀQᵀq̇ dτ| / max E, E = T + V − min V shifted so that it is the
-mechanical energy above its lowest value on the run (the input work W, Ẇ = uᵀQᵀq̇, integrated as
-one more state — a separate quadrature would evaluate the model twice per step — under the
+mechanical energy above its lowest value on the run (the input work W — Ẇ = uᵀQᵀq̇ plus the
+power of the reactions that enforce prescribed coordinates (:meth:`.Motion.power`) — integrated
+as one more state — a separate quadrature would evaluate the model twice per step — under the
 same tolerances).
 
 Multistep method of the ODE (no constraint): Adams–Moulton by default — a structure's modes are
@@ -109,16 +110,21 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
     A, r = motion._acceleration_system(e, stab=stab)
     work_state = ca.SX.sym("W")
     x = ca.vertcat(e["q"], e["qd"], work_state)
-    power = ca.dot(e["Qu"], e["qd"])
     if method not in ("adams", "bdf"):
         raise ConfigError(f"unknown multistep method {method!r} (adams or bdf)")
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 500000}
     if not motion.m:
         opts["linear_multistep_method"] = method
     if signal is not None:
-        return _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0)
-    dae, solver = _dae(motion, e, A, r, x, power)
-    dae["p"] = e["u"]
+        return _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab)
+    if motion.compiled:
+        from .motion_compiled import residual
+        dae, solver = residual(motion, stab), ("idas" if motion.m else "cvodes")
+        fixed = np.r_[p, motion.basis(p)]
+        pv = lambda u: np.r_[u, fixed]
+    else:
+        dae, solver = _dae(motion, e, A, r, x)
+        dae["p"], pv = e["u"], (lambda u: u)
     cuts = _piecewise(inputs, t)
     X, Z = [np.r_[q0, qd0, 0.0]], []
     state = X[0]
@@ -130,7 +136,7 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
         u = _u_at(inputs, 0.5 * (a + b), nu)
         try:
             F = ca.integrator("motion", solver, dae, a, grid, opts)
-            args = {"x0": state, "p": u}
+            args = {"x0": state, "p": pv(u)}
             if motion.m:
                 args["z0"] = z_guess
             out = F(**args)
@@ -149,28 +155,44 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
     return _diagnose(motion, e, np.array(grid_out), np.array(X), lam0, Z)
 
 
-def _dae(motion, e, A, r, x, power):
+def _dae(motion, e, A, r, x):
     """(CasADi DAE dict in x = (q, q̇, W), z, the inputs e["u"], solver): IDAS on A z = r with
-    z = (q̈, λ) under a constraint, else cvodes on q̈ = A⁻¹ r; Ẇ = power."""
+    z = (q̈, λ) under a constraint, else cvodes on q̈ = A⁻¹ r; Ẇ = the power of
+    :meth:`.Motion.power` (inputs and the prescribed coordinates' reactions)."""
     na = len(motion.names)
     if motion.m:
         z = ca.SX.sym("z", na + motion.m)
-        return {"x": x, "z": z, "ode": ca.vertcat(e["qd"], z[:na], power),
+        return {"x": x, "z": z, "ode": ca.vertcat(e["qd"], z[:na],
+                                                  motion.power(e, z[:na], z[na:])),
                 "alg": ca.mtimes(A, z) - r}, "idas"
-    return {"x": x, "ode": ca.vertcat(e["qd"], ca.solve(A, r), power)}, "cvodes"
+    qdd = ca.solve(A, r)
+    return {"x": x, "ode": ca.vertcat(e["qd"], qdd, motion.power(e, qdd))}, "cvodes"
 
 
-def _smooth(motion, t, p, e, A, r, x, power, signal, opts, q0, qd0, lam0):
+def _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab):
     """The run with a smooth input u(t) (CasADi interpolants of its samples)."""
     tf = np.linspace(t[0], t[-1], 8 * (len(t) - 1) + 1)
     U = _samples(signal, tf)
-    tau = ca.SX.sym("t")
-    u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
-                       for j in range(U.shape[1])])
     na = len(motion.names)
-    dae, solver = _dae(motion, e, A, r, x, power)
-    dae = {k: (v if k in ("x", "z") else ca.substitute(v, e["u"], u_t)) for k, v in dae.items()}
-    dae["t"] = tau
+    if motion.compiled:                    # the compiled residual under an MX wrapper
+        from .motion_compiled import residual
+        f = residual(motion, stab)
+        tau, xm = ca.MX.sym("t"), ca.MX.sym("x", f.size1_in(1))
+        zm = ca.MX.sym("z", f.size1_in(2))
+        u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
+                           for j in range(U.shape[1])])
+        res = f(tau, xm, zm, ca.vertcat(u_t, p, motion.basis(p)), ca.MX(0, 1))
+        dae = {"t": tau, "x": xm, "ode": res[0]}
+        dae.update({"z": zm, "alg": res[1]} if motion.m else {})
+        solver = "idas" if motion.m else "cvodes"
+    else:
+        tau = ca.SX.sym("t")
+        u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
+                           for j in range(U.shape[1])])
+        dae, solver = _dae(motion, e, A, r, x)
+        dae = {k: (v if k in ("x", "z") else ca.substitute(v, e["u"], u_t))
+               for k, v in dae.items()}
+        dae["t"] = tau
     X, Z = [np.r_[q0, qd0, 0.0]], []
     z0 = np.r_[np.zeros(na), lam0]
     diverged = None

@@ -189,6 +189,29 @@ def test_free_arm_energy_over_ten_seconds_cli(capsys):
 
 
 @pytest.mark.slow
+def test_compiled_residual_gives_the_sx_runs(arm):
+    """Motion(compiled=True) — the residual compiled by gcc with its CasADi Jacobian — gives
+    the SX virtual machine's runs: the constrained DAE (IDAS, piecewise inputs) and the
+    spin-up ODE (cvodes, a smooth prescribed hub), to the integration tolerance."""
+    from flexsym.runtime.varying import spinup_profile
+    p = _params(arm)
+    man = arm.meta["maneuvers"]["paper"]
+    segs = [(a, b_, {0: u}) for a, b_, u in man["segments"]]
+    t = np.linspace(0, 0.6, 13)
+    runs = [simulate(Motion(arm, modes=2, compiled=c), t, p, segs, rtol=1e-9, atol=1e-11)
+            for c in (False, True)]
+    assert np.abs(runs[0]["q"] - runs[1]["q"]).max() < 1e-9
+    assert np.abs(runs[0]["lam"] - runs[1]["lam"]).max() < 1e-6 * np.abs(runs[0]["lam"]).max()
+    assert runs[1]["constraint_residual_max"] < 1e-8
+    spin = Model("spinup_beam", "galerkin", backend="casadi")
+    _rate, acc = spinup_profile(6.0, 15.0)
+    t = np.linspace(0, 5, 51)
+    runs = [simulate(Motion(spin, modes=2, compiled=c), t, spin.params(),
+                     signal=lambda s: [acc(s)], rtol=1e-10, atol=1e-12) for c in (False, True)]
+    assert np.abs(runs[0]["y"] - runs[1]["y"]).max() < 1e-8
+    assert runs[1]["energy_drift"] < 1e-7
+
+
 def test_spinup_large_motion_bounded_vs_diverging():
     """Kane, Ryan & Banerjee's spin-up (Ω_s = 6 rad/s, T = 15 s) by the nonlinear model, hub
     prescribed: with the foreshortening the tip deflection stays below 1 m and returns near

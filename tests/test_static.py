@@ -119,19 +119,31 @@ def test_inclined_beam_axial_weight_reduces_the_sag(models):
     assert 0.9 < ref / closed_form(P, P["L"], 0.0) < 0.97        # measured 0.9487
 
 
-def test_cli_static_json_and_errors():
-    run = subprocess.run([FLEXSYM, "static", "spinup_beam", "--assume", "gravity=true",
-                          "--assume", "centrifugal_stiffening=false", "--param", "g_n=-1",
+ASSUME_SAG = [a for k, v in SAG.items() for a in ("--assume", f"{k}={str(v).lower()}")]
+
+
+def _one_line_error(extra):
+    run = subprocess.run([FLEXSYM, "static", "spinup_beam", *extra], capture_output=True,
+                         text=True)
+    errors = [ln for ln in run.stderr.splitlines() if not ln.startswith("[flexsym]")]
+    assert run.returncode == 2 and len(errors) == 1, run.stderr   # (progress lines aside)
+
+
+def test_cli_static_json_and_errors(models):
+    """The CLI on the variant the fixture generated (shared through the cache): JSON with
+    units; no dead load, and a method that does not apply, as one-line errors."""
+    run = subprocess.run([FLEXSYM, "static", "spinup_beam", *ASSUME_SAG, "--param", "g_n=-1",
                           "--json"], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     out = json.loads(run.stdout)
     assert out["method"] == "fem" and out["units"]["tip_deflection"] == "m"
     assert out["static"]["tip_deflection"] == pytest.approx(-1.2 * 1e4 / (8 * 14000), rel=1e-8)
-    for extra in ([], ["--assume", "gravity=true", "--assume", "centrifugal_stiffening=false",
-                       "--assume", "prescribed_hub=false"],
-                  ["--assume", "gravity=true", "--assume", "centrifugal_stiffening=false",
-                   "--method", "exact"]):
-        run = subprocess.run([FLEXSYM, "static", "spinup_beam", *extra], capture_output=True,
-                             text=True)
-        errors = [ln for ln in run.stderr.splitlines() if not ln.startswith("[flexsym]")]
-        assert run.returncode == 2 and len(errors) == 1, run.stderr   # (progress lines aside)
+    for extra in ([], [*ASSUME_SAG, "--method", "exact"]):
+        _one_line_error(extra)
+
+
+@pytest.mark.slow
+def test_cli_static_free_rigid_coordinate_is_an_error():
+    """A load on the free hub has no static equilibrium: a one-line error naming the remedy
+    (slow: the variant is generated for this case alone)."""
+    _one_line_error([*ASSUME_SAG, "--assume", "prescribed_hub=false"])

@@ -1,24 +1,39 @@
 """Benchmark: the large-motion (nonlinear) simulation against the best of scipy's integrators.
 
-    python tests/bench/bench_motion.py [--quick]
+    python tests/bench/bench_motion.py [--quick] [--case spinup|arm|all]
 
-Model: spinup_beam by the galerkin method (4 clamped–free functions, the foreshortening kept),
-the hub angle prescribed along Kane, Ryan & Banerjee's spin-up (Ω_s = 6 rad/s, T = 15 s),
-t = 0..30 s, 301 samples (``--quick``: 0..15 s, 151).
+Cases (the galerkin method of each configuration, 4 functions per bending direction):
 
-- flexsym: :func:`flexsym.runtime.motion_run.simulate` (CasADi cvodes, Adams, on the generated
-  Lagrange equations, Jacobian by algorithmic differentiation), rtol 1e-8;
-- reference: the same at rtol 1e-12, atol 1e-14;
+- ``spinup``: spinup_beam, the hub angle prescribed along Kane, Ryan & Banerjee's spin-up
+  (Ω_s = 6 rad/s, T = 15 s), foreshortening kept (the stiffening model), t = 0..30 s, 301
+  samples (``--quick``: 15 s, 151); compared on the tip deflection. flexsym: cvodes (Adams).
+- ``arm``: constrained_arm, the tip on the surface (one holonomic constraint, Baumgarte
+  index-1 DAE), the `paper` maneuver (τ_φ = ±1 N·m for 0.25 s each), t = 0..1 s, 101
+  samples (``--quick``: 0.6 s, 61); compared on the contact force. flexsym: IDAS.
+
+- flexsym: :func:`flexsym.runtime.motion_run.simulate` with ``Motion(..., compiled=True)``:
+  the generated Lagrange equations assembled for the run and compiled by gcc with their
+  CasADi Jacobian (:mod:`flexsym.runtime.motion_compiled`; built once, timed separately),
+  rtol 1e-8;
+- reference: the same at rtol 1e-12, atol 1e-14 (the DAE: 1e-10, 1e-12 — IDAS's corrector
+  does not converge below that: the residual's rounding on the stiff member's accelerations);
 - peer: scipy ``solve_ivp`` — RK45, DOP853, LSODA, Radau, BDF — on the same equations
-  lambdified from SymPy (the derivation's M(q), h(q, q̇); q̈ = M⁻¹(Q u − h)), the implicit
-  methods given the lambdified Jacobian; each at the loosest rtol in 1e-5 … 1e-11 whose error
-  against the reference is within 2× flexsym's (equal accuracy), the best of them the peer.
-Times are best of 3 (1 with ``--quick``); the ratio printed is peer / flexsym.
+  lambdified from SymPy (the derivation's M(q), h(q, q̇), Q(q) and, with a constraint, g, G,
+  γ): the accelerations (and multipliers) from the linear system A(x) z = r(x, u) of the
+  module :mod:`flexsym.runtime.motion` — prescribed rows q̈ₖ = u, the Baumgarte rows
+  G q̈ + γ + 2αG q̇ + β²g = 0 — solved by ``numpy.linalg.solve`` in the right-hand side; the
+  implicit methods get the lambdified Jacobian dz/dx = −A⁻¹ ∂(A z − r)/∂x. The same initial
+  state (flexsym's static equilibrium), the same piecewise inputs (the peer restarts at each
+  input step as flexsym does). Each method at the loosest rtol in 1e-5 … 1e-11 whose error
+  against the reference is within 2× flexsym's (equal accuracy); the best of them the peer.
+Times are best of 3 (1 with ``--quick``); the ratio printed is peer / flexsym (goal ≥ 20×).
 """
 from __future__ import annotations
 
 import argparse
+import time
 
+import casadi as ca
 import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
@@ -27,100 +42,163 @@ from flexsym.derive.config import load_config
 from flexsym.derive.motion import lagrange
 from flexsym.derive.motion_model import build_chain
 from flexsym.runtime.model import Model
-from flexsym.runtime.motion import Motion
-from flexsym.runtime.motion_run import simulate
+from flexsym.runtime.motion import BAUMGARTE, Motion
+from flexsym.runtime.motion_run import simulate, static_equilibrium
 from flexsym.runtime.varying import spinup_profile
 
 from bench_linear_sim import best_of     # the same best-of-N timer (this folder)
 
-CONFIG = "spinup_beam"
 
-
-def lambdified(model, motion, p):
-    """q̈(t, x) and its Jacobian from the derivation, numpy (the honest scalar peer)."""
-    cfg = load_config(CONFIG)
-    chain, _symbols = build_chain(cfg)
-    M, h, _Q, *_ = lagrange(chain)
+def peer_equations(config, model, motion, p):
+    """(accel(t, x, u) → z, jac(t, x, u) → ∂ẋ/∂x) from the derivation, numpy (the module
+    docstring's peer); z = (q̈, λ)."""
+    chain, _symbols = build_chain(load_config(config))
+    M, h, Q, g, G, gamma, _T, _V = lagrange(chain)
     q = [c.q for c in chain.coords]
     qd = [c.qd for c in chain.coords]
-    psyms = [sp.Symbol(n, real=True) for n in model.parameter_names]
-    byname = {s.name: s for s in M.free_symbols | h.free_symbols}
-    values = {byname[n]: v for n, v in zip(model.parameter_names, p) if n in byname}
-    basis = {s: v for s, v in zip(chain.basis, motion.basis(p))}
-    M, h = (A.xreplace(values).xreplace(basis) for A in (M, h))
+    n, m = len(q), (g.shape[0] if motion.m else 0)
+    byname = {s.name: s for A in (M, h, Q, g, G, gamma) for s in A.free_symbols}
+    values = {byname[k]: v for k, v in zip(model.parameter_names, p) if k in byname}
+    values.update(zip(chain.basis, motion.basis(p)))
+    us = sp.symbols(f"u0:{Q.shape[1]}", real=True)
+    zs = sp.symbols(f"z0:{n + m}", real=True)
+    acc, lam = sp.Matrix(zs[:n]), sp.Matrix(zs[n:])
+    F = M * acc + h - Q * sp.Matrix(us)
+    if m:
+        F -= G.T * lam
+    rows = list(F)
+    for name in motion.given:                   # prescribed rows: q̈ₖ = u (or 0, held)
+        k = motion.names.index(name)
+        j = motion.prescribed_by.get(name)
+        rows[k] = zs[k] - (us[j] if j is not None else 0)
+    F = sp.Matrix(rows)
+    if m:
+        alpha, beta = BAUMGARTE
+        F = F.col_join(G * acc + gamma + 2 * alpha * G * sp.Matrix(qd) + beta ** 2 * g)
+    F = F.xreplace(values)
     x = q + qd
-    dh = h.jacobian(x)
-    dM = [M.diff(v) for v in q]
-    f_M = sp.lambdify([x], M, "numpy")
-    f_h = sp.lambdify([x], h, "numpy")
-    f_dh = sp.lambdify([x], dh, "numpy")
-    f_dM = [sp.lambdify([x], d, "numpy") for d in dM]
-    n = len(q)
-    k = motion.index("theta")
-    _rate, acc = spinup_profile(6.0, 15.0)
+    A = F.jacobian(zs)
+    F0 = F.xreplace({z: 0 for z in zs})
+    dF = F.jacobian(x)
+    f_A = sp.lambdify([x, us], A, "numpy")
+    f_F0 = sp.lambdify([x, us], F0, "numpy")
+    f_dF = sp.lambdify([x, zs, us], dF, "numpy")
 
-    def accel(t, xv):
-        Mv = np.array(f_M(xv), float)
-        r = -np.array(f_h(xv), float).ravel()
-        Mv[k, :] = 0.0
-        Mv[k, k] = 1.0
-        r[k] = acc(t)
-        return Mv, r
+    def accel(xv, u):
+        return np.linalg.solve(np.array(f_A(xv, u), float),
+                               -np.array(f_F0(xv, u), float).ravel())
 
-    def rhs(t, xv):
-        Mv, r = accel(t, xv)
-        return np.r_[xv[n:], np.linalg.solve(Mv, r)]
-
-    def jac(t, xv):
-        Mv, r = accel(t, xv)
-        a = np.linalg.solve(Mv, r)
-        dr = -np.array(f_dh(xv), float)
-        for i in range(n):
-            dr[:, i] -= np.array(f_dM[i](xv), float) @ a
-        dr[k, :] = 0.0
+    def jac(xv, u):
+        Av = np.array(f_A(xv, u), float)
+        z = np.linalg.solve(Av, -np.array(f_F0(xv, u), float).ravel())
         J = np.zeros((2 * n, 2 * n))
         J[:n, n:] = np.eye(n)
-        J[n:, :] = np.linalg.solve(Mv, dr)
+        J[n:, :] = -np.linalg.solve(Av, np.array(f_dF(xv, z, u), float))[:n]
         return J
 
-    return rhs, jac, n
+    return accel, jac, n
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true")
-    a = ap.parse_args()
-    horizon, repeat = (15.0, 1) if a.quick else (30.0, 3)
-    t = np.linspace(0.0, horizon, int(10 * horizon) + 1)
-    model = Model(CONFIG, "galerkin", backend="casadi")
-    motion = Motion(model)
-    p = model.params()
+def case_spinup(quick):
+    horizon = 15.0 if quick else 30.0
+    model = Model("spinup_beam", "galerkin", backend="casadi")
+    motion = Motion(model, compiled=True)
     _rate, acc = spinup_profile(6.0, 15.0)
+    return dict(config="spinup_beam", model=model, motion=motion, horizon=horizon,
+                t=np.linspace(0.0, horizon, int(10 * horizon) + 1), output="tip_deflection",
+                unit="m", run=dict(signal=lambda s: [acc(s)]), cuts=[0.0, horizon],
+                u=lambda s: [acc(s)], reference=(1e-12, 1e-14))
+
+
+def case_arm(quick):
+    horizon = 0.6 if quick else 1.0
+    model = Model("constrained_arm", "galerkin", backend="casadi")
+    motion = Motion(model, compiled=True)
+    man = model.meta["maneuvers"]["paper"]
+    names = [i["name"] for i in model.meta["motion"]["inputs"]]
+    j = names.index(man["input"])
+    segs = [(a, b, {j: u}) for a, b, u in man["segments"]]
+
+    def u(s):
+        out = np.zeros(len(names))
+        for a, b, vals in segs:
+            if a <= s < b:
+                out[j] += vals[j]
+        return out
+    cuts = sorted({0.0, horizon} | {c for a, b, _ in segs for c in (a, b) if c < horizon})
+    return dict(config="constrained_arm", model=model, motion=motion, horizon=horizon,
+                t=np.linspace(0.0, horizon, int(100 * horizon) + 1), output="contact_force",
+                unit="N", run=dict(inputs=segs), cuts=cuts, u=u, reference=(1e-10, 1e-12))
+
+
+def run_case(c, repeat):
+    model, motion, t = c["model"], c["motion"], c["t"]
+    p = model.params()
     names = [o["name"] for o in model.meta["motion"]["outputs"]]
-    iy = names.index("tip_deflection")
-    run = lambda rtol, atol: simulate(motion, t, p, signal=lambda s: [acc(s)], rtol=rtol,
-                                      atol=atol)["y"][:, iy]
-    ref = run(1e-12, 1e-14)
-    t_fs, y_fs = best_of(lambda: run(1e-8, 1e-10), repeat)
-    err_fs = np.abs(y_fs - ref).max()
-    print(f"flexsym cvodes rtol 1e-8: {t_fs * 1e3:9.1f} ms, max error {err_fs:.2e} m "
-          f"(peak |w(L)| {np.abs(ref).max():.3f} m)")
-    rhs, jac, n = lambdified(model, motion, p)
-    b = motion.basis(p)
-    tipw = np.array([b[[e["name"] for e in model.meta["motion"]["basis"]].index(
-        f"b_w_tip_{i + 1}")] for i in range(n - 1)])
+    iy = names.index(c["output"])
+    run = lambda rtol, atol: simulate(motion, t, p, rtol=rtol, atol=atol, **c["run"])
+    t0 = time.perf_counter()
+    run(1e-6, 1e-8)                                          # builds the compiled residual
+    print(f"[{c['config']}] compiled residual ready in {time.perf_counter() - t0:.1f} s "
+          f"(gcc once per model structure, then from the cache)")
+    ref_run = run(*c["reference"])
+    ref = ref_run["y"][:, iy] if c["output"] != "contact_force" else ref_run["lam"][:, 0]
+    pick = (lambda r: r["y"][:, iy]) if c["output"] != "contact_force" else \
+        (lambda r: r["lam"][:, 0])
+    t_fs, r_fs = best_of(lambda: run(1e-8, 1e-10), repeat)
+    err_fs = np.abs(pick(r_fs) - ref).max()
+    print(f"[{c['config']}] flexsym {'idas' if motion.m else 'cvodes'} (compiled) rtol 1e-8: "
+          f"{t_fs * 1e3:9.1f} ms, max error {err_fs:.2e} {c['unit']} "
+          f"(peak |{c['output']}| {np.abs(ref).max():.3g} {c['unit']})")
+    t0 = time.perf_counter()
+    accel, jac, n = peer_equations(c["config"], model, motion, p)
+    print(f"  peer: lambdified in {time.perf_counter() - t0:.1f} s (not timed)")
+    q0, _lam0, _ = static_equilibrium(motion, p, np.asarray(c["u"](0.0), float))
+    x0 = np.r_[q0, motion.initial_rates(p)]
+    e = motion.expressions(p)
+    post = ca.Function("post", [e["q"], e["qd"]], [e["y"]])
+    constrained = c["output"] == "contact_force"
+
+    def measure(sol_y):
+        if constrained:        # the multiplier from the same linear system at each sample,
+            # under the input of the segment that ends there (flexsym's left limit); λ(0) is
+            # the static value in flexsym's record, so the comparison starts at t[1]
+            return np.r_[ref[0], [accel(sol_y[:, k], c["u"](s - 1e-9))[n]
+                                  for k, s in enumerate(t) if k]]
+        return np.asarray(post(sol_y[:n], sol_y[n:])).reshape(-1, len(t))[iy]
+
+    def peer(method, rtol, kw):
+        Y, ok = [], True
+        state = x0
+        for a, b in zip(c["cuts"][:-1], c["cuts"][1:]):
+            u = np.asarray(c["u"](0.5 * (a + b)), float)
+            grid = [s for s in t if a <= s <= b]
+            extra = ({"jac": lambda tt, xv: jac(xv, u)} if method in ("Radau", "BDF", "LSODA")
+                     else {})
+            if "signal" in c["run"]:
+                f = lambda tt, xv: np.r_[xv[n:], accel(xv, c["u"](tt))[:n]]
+                if extra:
+                    extra = {"jac": lambda tt, xv: jac(xv, c["u"](tt))}
+            else:
+                f = lambda tt, xv, u=u: np.r_[xv[n:], accel(xv, u)[:n]]
+            sol = solve_ivp(f, (a, b), state, method=method, t_eval=grid, rtol=rtol,
+                            atol=rtol * 1e-2, **extra)
+            ok &= sol.success
+            if not sol.success:
+                break
+            Y.append(sol.y if not Y else sol.y[:, 1:])
+            state = sol.y[:, -1]
+        return ok, (np.hstack(Y) if ok else None)
+
     best = (np.inf, None)
     for method in ("RK45", "DOP853", "LSODA", "Radau", "BDF"):
-        kw = {"jac": jac} if method in ("Radau", "BDF", "LSODA") else {}
         chosen = None
         for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11):
-            go = lambda: solve_ivp(rhs, (0.0, horizon), np.zeros(2 * n), method=method,
-                                   t_eval=t, rtol=rtol, atol=rtol * 1e-2, **kw)
-            tt, sol = best_of(go, 1)
-            if not sol.success:
+            go = lambda: peer(method, rtol, {})
+            tt, (ok, Y) = best_of(go, 1)
+            if not ok:
                 continue
-            y = tipw @ sol.y[1:n]
-            err = np.abs(y - ref).max()
+            err = np.abs(measure(Y) - ref).max()
             if err <= 2 * err_fs:
                 tt, _ = best_of(go, repeat)
                 chosen = (tt, rtol, err)
@@ -128,13 +206,26 @@ def main():
             if tt > 60:
                 break
         if chosen is None:
-            print(f"{method:>7}: no tolerance reached flexsym's accuracy within the budget")
+            print(f"  {method:>7}: no tolerance reached flexsym's accuracy within the budget")
             continue
-        print(f"{method:>7}: {chosen[0] * 1e3:9.1f} ms at rtol {chosen[1]:.0e}, max error "
-              f"{chosen[2]:.2e} m  -> {chosen[0] / t_fs:6.1f}x flexsym")
+        print(f"  {method:>7}: {chosen[0] * 1e3:9.1f} ms at rtol {chosen[1]:.0e}, max error "
+              f"{chosen[2]:.2e} {c['unit']}  -> {chosen[0] / t_fs:6.1f}x flexsym")
         best = min(best, (chosen[0], method))
     if best[1]:
-        print(f"best scipy peer: {best[1]}, ratio {best[0] / t_fs:.1f}x")
+        ratio = best[0] / t_fs
+        print(f"  best scipy peer: {best[1]}, ratio {ratio:.1f}x (goal >= 20x: "
+              f"{'met' if ratio >= 20 else 'NOT met'})")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--case", choices=("spinup", "arm", "all"), default="all")
+    a = ap.parse_args()
+    repeat = 1 if a.quick else 3
+    for name, build in (("spinup", case_spinup), ("arm", case_arm)):
+        if a.case in (name, "all"):
+            run_case(build(a.quick), repeat)
 
 
 if __name__ == "__main__":
