@@ -52,8 +52,9 @@ bench: $(STAMP)
 	$(BIN)/python tests/bench/bench_eig.py
 	$(BIN)/python tests/bench/bench_sim.py
 	$(BIN)/python tests/bench/bench_generate.py
-	$(BIN)/python tests/bench/bench_sweep.py
+	$(BIN)/python tests/bench/bench_sweep.py --engines
 	$(BIN)/python tests/bench/bench_linear_sim.py
+	$(BIN)/python tests/bench/bench_motion.py --quick
 	$(BIN)/python tests/bench/bench_tune.py
 	$(BIN)/python tests/bench/bench_controller_c.py
 

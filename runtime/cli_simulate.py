@@ -29,6 +29,9 @@ def add_options(s):
     s.add_argument("--no-saturation", action="store_true",
                    help="amplifiers linear beyond their range (no input clipping)")
     s.add_argument("--linear", action="store_true", help="omit nonlinear laws (friction)")
+    s.add_argument("--compiled", action="store_true",
+                   help="large-motion (galerkin) models: integrate the residual compiled by gcc "
+                        "(once per model structure, cached; 3-4x faster on long runs)")
 
 
 def cmd_simulate(args):

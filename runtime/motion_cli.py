@@ -38,7 +38,8 @@ def _load(args):
         d, _, fam = text.partition("=")
         fam, _, eta = fam.partition(":")
         functions[d] = (fam, float(eta)) if eta else fam
-    return model, values, p, Motion(model, functions or None, args.modes)
+    return model, values, p, Motion(model, functions or None, args.modes,
+                                    compiled=getattr(args, "compiled", False))
 
 
 def segments(model, name, extra=()):

@@ -19,6 +19,11 @@ Multistep method of the ODE (no constraint): Adams–Moulton by default — a st
 lightly damped, so the steps are set by accuracy on its fastest excited mode, where Adams takes
 a third fewer steps than BDF (spin-up benchmark: 2067 vs 3095 steps) — or ``method="bdf"``
 for a stiff model (a very stiff member, friction). IDAS (the constrained DAE) is always BDF.
+
+Tolerance floor of the DAE: the accelerations z are IDAS variables, and the residual's rounding
+(≈ 1e-16 × the stiffest member's K q) bounds how well they converge — on the constrained arm
+(ω_max ≈ 3600 rad/s) rtol ≤ 1e-10 works, 1e-11 ends in a one-line SolverError (corrector
+convergence); the ODE (cvodes) has no such floor.
 """
 from __future__ import annotations
 

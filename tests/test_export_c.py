@@ -217,8 +217,8 @@ def test_harness_closed_loop_half_detects_mismatch(exported, tmp_path):
     assert float(replay.group(1)) <= 1e-10 < float(closed.group(1))
 
 
-@pytest.mark.parametrize("method,n,controller", [
-    ("fem", 6, "pd"), pytest.param("assumed_modes", 4, "lqg", marks=pytest.mark.slow)])
+@pytest.mark.slow       # a variant generated for this case alone (≈ 12 s); exports: above
+@pytest.mark.parametrize("method,n,controller", [("fem", 6, "pd"), ("assumed_modes", 4, "lqg")])
 def test_export_c_on_a_stiffened_free_hub_plant(tmp_path, capsys, method, n, controller):
     """Issue 10: a controller preset exported on spinup_beam with centrifugal stiffening and the
     hub free under the torque (prescribed_hub = false): strict C99 build, the controller replay

@@ -637,7 +637,7 @@ def _check_renamed(cfg_name, tmp_path):
 def test_parameter_names_cannot_collide_hub_beam(cache, tmp_path):
     """Every parameter renamed to an internal name of the generated code (h, x_e, lam_re,
     lam_im, z0, zeta): the numbers are unchanged (they were wrong before, with exit 0).
-    Slow (a generation of the renamed configuration, ≈ 20 s): `make test-slow`."""
+    A generation of the renamed configuration (≈ 14 s); the driveline's in the slow suite."""
     _check_renamed("hub_beam", tmp_path)
 
 

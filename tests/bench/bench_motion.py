@@ -9,7 +9,8 @@ Cases (the galerkin method of each configuration, 4 functions per bending direct
   samples (``--quick``: 15 s, 151); compared on the tip deflection. flexsym: cvodes (Adams).
 - ``arm``: constrained_arm, the tip on the surface (one holonomic constraint, Baumgarte
   index-1 DAE), the `paper` maneuver (τ_φ = ±1 N·m for 0.25 s each), t = 0..1 s, 101
-  samples (``--quick``: 0.6 s, 61); compared on the contact force. flexsym: IDAS.
+  samples (``--quick``: 0.6 s, 61); compared on every coordinate (joint angles and
+  amplitudes: max |q − q_ref|). flexsym: IDAS.
 
 - flexsym: :func:`flexsym.runtime.motion_run.simulate` with ``Motion(..., compiled=True)``:
   the generated Lagrange equations assembled for the run and compiled by gcc with their
@@ -127,29 +128,32 @@ def case_arm(quick):
         return out
     cuts = sorted({0.0, horizon} | {c for a, b, _ in segs for c in (a, b) if c < horizon})
     return dict(config="constrained_arm", model=model, motion=motion, horizon=horizon,
-                t=np.linspace(0.0, horizon, int(100 * horizon) + 1), output="contact_force",
-                unit="N", run=dict(inputs=segs), cuts=cuts, u=u, reference=(1e-10, 1e-12))
+                t=np.linspace(0.0, horizon, int(100 * horizon) + 1), output="q",
+                unit="(rad, 1)", run=dict(inputs=segs), cuts=cuts, u=u,
+                reference=(1e-10, 1e-12))
 
 
 def run_case(c, repeat):
     model, motion, t = c["model"], c["motion"], c["t"]
     p = model.params()
     names = [o["name"] for o in model.meta["motion"]["outputs"]]
-    iy = names.index(c["output"])
+    iy = names.index(c["output"]) if c["output"] in names else None
     run = lambda rtol, atol: simulate(motion, t, p, rtol=rtol, atol=atol, **c["run"])
     t0 = time.perf_counter()
     run(1e-6, 1e-8)                                          # builds the compiled residual
     print(f"[{c['config']}] compiled residual ready in {time.perf_counter() - t0:.1f} s "
           f"(gcc once per model structure, then from the cache)")
     ref_run = run(*c["reference"])
-    ref = ref_run["y"][:, iy] if c["output"] != "contact_force" else ref_run["lam"][:, 0]
-    pick = (lambda r: r["y"][:, iy]) if c["output"] != "contact_force" else \
-        (lambda r: r["lam"][:, 0])
+    by_state = c["output"] == "q"          # every coordinate (joint angles, amplitudes)
+    pick = (lambda r: r["q"]) if by_state else (lambda r: r["y"][:, iy])
+    ref = pick(ref_run)
     t_fs, r_fs = best_of(lambda: run(1e-8, 1e-10), repeat)
     err_fs = np.abs(pick(r_fs) - ref).max()
     print(f"[{c['config']}] flexsym {'idas' if motion.m else 'cvodes'} (compiled) rtol 1e-8: "
           f"{t_fs * 1e3:9.1f} ms, max error {err_fs:.2e} {c['unit']} "
-          f"(peak |{c['output']}| {np.abs(ref).max():.3g} {c['unit']})")
+          f"(peak |{c['output']}| {np.abs(ref).max():.3g} {c['unit']})"
+          + (f"; contact force error {np.abs(r_fs['lam'] - ref_run['lam']).max():.2e} N"
+             if motion.m else ""))
     t0 = time.perf_counter()
     accel, jac, n = peer_equations(c["config"], model, motion, p)
     print(f"  peer: lambdified in {time.perf_counter() - t0:.1f} s (not timed)")
@@ -157,14 +161,9 @@ def run_case(c, repeat):
     x0 = np.r_[q0, motion.initial_rates(p)]
     e = motion.expressions(p)
     post = ca.Function("post", [e["q"], e["qd"]], [e["y"]])
-    constrained = c["output"] == "contact_force"
-
     def measure(sol_y):
-        if constrained:        # the multiplier from the same linear system at each sample,
-            # under the input of the segment that ends there (flexsym's left limit); λ(0) is
-            # the static value in flexsym's record, so the comparison starts at t[1]
-            return np.r_[ref[0], [accel(sol_y[:, k], c["u"](s - 1e-9))[n]
-                                  for k, s in enumerate(t) if k]]
+        if by_state:
+            return sol_y[:n].T
         return np.asarray(post(sol_y[:n], sol_y[n:])).reshape(-1, len(t))[iy]
 
     def peer(method, rtol, kw):

@@ -26,7 +26,8 @@ matrices), then ``brentq`` on each sign change (first 5). Timed on the same subs
 
 Engines (``--engines``): ``flexsym.runtime.sweep.solve_points`` of the grid on ``local`` (one
 process), ``processes`` with 1 and 2 workers and a Dask ``LocalCluster`` of 2 workers; the
-roots must be identical bit for bit; cost per point at two grid sizes (linear scaling).
+roots must be identical bit for bit; cost and peak memory (tracemalloc: Python and numpy
+allocations) per point at two grid sizes (linear scaling).
 
 Also timed: ``flexsym.templates.codegen.generate`` of the configuration (derive → C).
 """
@@ -225,12 +226,20 @@ def main(argv=None):
     if args.engines:
         print("engines (solve_points, no mode shapes):")
         bad += not bench_engines(m, P_all)
+        import tracemalloc
+        from flexsym.runtime.sweep import solve_points
         small = P_all[:: max(1, (n * n) // 400)]
         for PP in (small, P_all):
             t0 = time.perf_counter()
             m.eigenvalues_batch(PP, K)
             dt = time.perf_counter() - t0
-            print(f"  cost per point at {len(PP)} points: {dt / len(PP) * 1e6:.1f} µs")
+            tracemalloc.start()                 # Python and numpy allocations of the sweep
+            solve_points(m.folder, PP, K, scheduler="local", jobs=1, progress=False)
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+            print(f"  cost per point at {len(PP)} points: {dt / len(PP) * 1e6:.1f} µs; "
+                  f"peak memory of solve_points {peak / 1e6:.2f} MB = "
+                  f"{peak / len(PP):.0f} B/point")
     ratio = t_b_full / t_c
     print(f"speed-up compiled vs baseline: {ratio:.0f}× for grid_sweep, "
           f"{t_b_full / t_cb:.0f}× for eigenvalues_batch alone (goal ≥ 100×: "
