@@ -115,6 +115,21 @@ def bench_engines(m, P, k=K):
         print(f"  engine {sched:>9} × {jobs}: {times[(sched, jobs)]:.2f} s "
               f"({times[(sched, jobs)] / len(P) * 1e6:.1f} µs/point, start-up included) "
               f"{'identical' if same else 'DIFFERENT'}")
+    # a cluster that is already running (the case of a long study): start-up not counted,
+    # the workers' first task (loading the compiled model) warmed up on a few points
+    from distributed import LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        address = f"dask:{cluster.scheduler_address}"
+        solve_points(m.folder, P[:64], k, scheduler=address, progress=False)
+        t0 = time.perf_counter()
+        roots, status, _ = solve_points(m.folder, P, k, scheduler=address, progress=False)
+        dt = time.perf_counter() - t0
+    times[("running dask cluster", 2)] = dt
+    same = np.array_equal(roots, ref) and set(status) == {"converged"}
+    identical &= same
+    print(f"  engine running Dask cluster × 2: {dt:.2f} s ({dt / len(P) * 1e6:.1f} µs/point) "
+          f"{'identical' if same else 'DIFFERENT'}")
     base = times[("local", 1)]
     print("  ratios vs local: " + ", ".join(f"{s} × {j}: {base / t:.2f}×" for (s, j), t in
                                             times.items()))
