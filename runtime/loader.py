@@ -175,13 +175,18 @@ def _build(folder: Path, name: str, digest: str, build: Path, lib: Path, progres
         srcs = [folder / f"{name}_casadi.c", folder / f"{name}_wrapper.c"]
         cmd = [os.environ.get("CC", "gcc"), "-O2", "-fPIC", "-shared", "-std=c99",
                "-I", str(folder), "-o", str(out)] + [str(s) for s in srcs] + ["-lm"]
-        res = subprocess.run(cmd, capture_output=True, text=True)
-        if res.returncode != 0:
-            last = (res.stderr.strip().splitlines() or ["(no output)"])[-1]
-            raise BuildError(f"gcc failed for {name}: {last[:200]}")
+        _gcc(cmd, name)
         install(lib, out.read_bytes(), digest)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _gcc(cmd, name):
+    """Run the compiler; its last line of output as a one-line BuildError when it fails."""
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        last = (res.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise BuildError(f"gcc failed for {name}: {last[:200]}")
 
 
 def compiled_source(tag: str, source: str, optimize: str = "-O2", progress=None) -> Path:
@@ -205,12 +210,8 @@ def compiled_source(tag: str, source: str, optimize: str = "-O2", progress=None)
         src, out = tmp / f"{tag}.c", tmp / lib.name
         src.write_text(source + "\nconst char* flexsym_source_hash(void) "
                        "{ return FLEXSYM_SOURCE_HASH; }\n")
-        res = subprocess.run([cc, optimize, "-fPIC", "-shared", "-std=c99",
-                              f'-DFLEXSYM_SOURCE_HASH="{digest}"', "-o", str(out), str(src),
-                              "-lm"], capture_output=True, text=True)
-        if res.returncode != 0:
-            last = (res.stderr.strip().splitlines() or ["(no output)"])[-1]
-            raise BuildError(f"gcc failed for {tag}: {last[:200]}")
+        _gcc([cc, optimize, "-fPIC", "-shared", "-std=c99",
+              f'-DFLEXSYM_SOURCE_HASH="{digest}"', "-o", str(out), str(src), "-lm"], tag)
         install(lib, out.read_bytes(), digest)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

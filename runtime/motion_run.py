@@ -113,6 +113,7 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
     qd0 = motion.initial_rates(p)
     na = len(motion.names)
     A, r = motion._acceleration_system(e, stab=stab)
+    lam_start = _multipliers_at(motion, e, A, r, q0, qd0, u_start)
     work_state = ca.SX.sym("W")
     x = ca.vertcat(e["q"], e["qd"], work_state)
     if method not in ("adams", "bdf"):
@@ -121,7 +122,8 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
     if not motion.m:
         opts["linear_multistep_method"] = method
     if signal is not None:
-        return _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab)
+        return _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab,
+                       lam_start)
     if motion.compiled:
         from .motion_compiled import residual
         dae, solver = residual(motion, stab), ("idas" if motion.m else "cvodes")
@@ -157,7 +159,16 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
         state = xf[:, -1]
         if motion.m:
             z_guess = np.asarray(out["zf"])[:, -1]
-    return _diagnose(motion, e, np.array(grid_out), np.array(X), lam0, Z)
+    return _diagnose(motion, e, np.array(grid_out), np.array(X), lam_start, Z)
+
+
+def _multipliers_at(motion, e, A, r, q, qd, u):
+    """λ at the start, from the KKT system A (q̈, λ) = r under the inputs at t = 0⁺ (the static
+    equilibrium's λ differs from it when an input steps at t = 0)."""
+    if not motion.m:
+        return np.zeros(0)
+    Av, rv = ca.Function("kkt", [e["q"], e["qd"], e["u"]], [A, r])(q, qd, u)
+    return np.linalg.lstsq(np.asarray(Av), np.asarray(rv).ravel(), rcond=None)[0][-motion.m:]
 
 
 def _dae(motion, e, A, r, x):
@@ -174,7 +185,7 @@ def _dae(motion, e, A, r, x):
     return {"x": x, "ode": ca.vertcat(e["qd"], qdd, motion.power(e, qdd))}, "cvodes"
 
 
-def _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab):
+def _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab, lam_start):
     """The run with a smooth input u(t) (CasADi interpolants of its samples)."""
     tf = np.linspace(t[0], t[-1], 8 * (len(t) - 1) + 1)
     U = _samples(signal, tf)
@@ -223,7 +234,7 @@ def _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab):
                 Z += list(np.asarray(out["zf"]).T)
                 z0 = Z[-1]
     t = t[:len(X)]
-    res = _diagnose(motion, e, t, np.array(X), lam0, Z)
+    res = _diagnose(motion, e, t, np.array(X), lam_start, Z)
     res["diverged_at"] = diverged
     return res
 
@@ -243,7 +254,7 @@ def _samples(signal, tf):
     return np.array([scalar(s) for s in tf]).reshape(len(tf), -1)
 
 
-def _diagnose(motion, e, t, X, lam0, Z):
+def _diagnose(motion, e, t, X, lam_start, Z):
     na = len(motion.names)
     X, W = X[:, :-1], X[:, -1]
     f = ca.Function("post", [e["q"], e["qd"]], [e["T"], e["V"], e["y"]]
@@ -255,7 +266,7 @@ def _diagnose(motion, e, t, X, lam0, Z):
     E = T + V
     scale = max(np.max(np.abs(T)), np.max(np.abs(V - V.min())), 1e-300)
     drift = np.abs(E - E[0] - W)
-    lam = np.array([lam0] + [z[na:] for z in Z]) if motion.m else np.zeros((len(t), 0))
+    lam = np.array([lam_start] + [z[na:] for z in Z]) if motion.m else np.zeros((len(t), 0))
     return {"t": t, "q": X[:, :na], "qd": X[:, na:], "lam": lam, "y": Y,
             "energy": E, "work": W,
             "constraint_residual_max": float(np.max(np.abs(G))) if motion.m else 0.0,
