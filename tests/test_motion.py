@@ -299,3 +299,19 @@ def test_free_hub_spinup_large_motion():
     tip = r["y"][:, names.index("tip_deflection")]
     assert np.abs(tip).max() < 1.0 and abs(tip[-1]) < 0.05
     assert r["qd"][-1, k] == pytest.approx(6.0, rel=0.02)
+
+
+def test_smooth_input_samples_vectorised_or_per_time():
+    """A signal that takes an array is called once; one that does not (a branch on the time,
+    a list of scalars) is called per time — the same samples either way."""
+    from flexsym.runtime.motion_run import _samples
+    from flexsym.runtime.varying import spinup_profile
+    tf = np.linspace(0.0, 20.0, 81)
+    _rate, acc = spinup_profile(6.0, 15.0)
+    calls = []
+    vec = _samples(lambda s: (calls.append(1), [acc(s)])[1], tf)
+    assert len(calls) == 3                      # the array call + the two end checks
+    per = _samples(lambda s: [1.0 if s < 5.0 else 0.0, acc(s)], tf)
+    assert vec.shape == (81, 1) and per.shape == (81, 2)
+    assert np.array_equal(vec[:, 0], per[:, 1])
+    assert np.array_equal(per[:, 0], (tf < 5.0).astype(float))
