@@ -105,6 +105,8 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
 
     Returns a dict: t, q (len(t) × n), qd, lam (len(t) × m), y (declared outputs), energy,
     work, and the diagnostics of the module docstring."""
+    if method not in ("adams", "bdf"):
+        raise ConfigError(f"unknown multistep method {method!r} (adams or bdf)")
     t = np.asarray(t, float)
     nu = len(motion.input_names)
     e = motion.expressions(p)
@@ -116,8 +118,6 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
     lam_start = _multipliers_at(motion, e, A, r, q0, qd0, u_start)
     work_state = ca.SX.sym("W")
     x = ca.vertcat(e["q"], e["qd"], work_state)
-    if method not in ("adams", "bdf"):
-        raise ConfigError(f"unknown multistep method {method!r} (adams or bdf)")
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 500000}
     if not motion.m:
         opts["linear_multistep_method"] = method
