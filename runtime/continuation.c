@@ -138,6 +138,57 @@ static int eval(model_t* m, double lam, const double* p, double* D, double* dD, 
   return !isfinite(*D) || !isfinite(*dD);
 }
 
+/* D'/D at λ for Newton, from one LU of M: near a simple root the last pivot u_nn → 0 carries
+ * it — d ln D/dλ = tr(U⁻¹L⁻¹PM') whose (n, n) term, (L⁻¹PM'U⁻¹)_nn = vᵀ(PM')w with
+ * Lᵀv = e_n and U w = e_n, is O(1/u_nn) while the others stay O(1): their neglect changes the
+ * step by a relative O(u_nn) = O(λ − λ*), so the iteration stays quadratic (Kublanovskaya's
+ * argument, with LU for QR). Used while |u_nn| is the smallest pivot and below 1e-3 of the
+ * largest; the whole trace otherwise. 1 on failure. */
+static int log_derivative(model_t* m, double lam, const double* p, double* ratio) {
+  double D, dD, rate;
+  const double* arg[2] = {&lam, p};
+  double* res[6] = {m->M, m->B, m->C, m->G, m->rates, m->dM};
+  int n = m->n;
+  if (m->f(arg, res, m->iw, m->w, 0)) return 1;
+  memcpy(m->work, m->M, sizeof(double) * n * n);
+  D = lu(m->work, n, m->piv);
+  const double* a = m->work;
+  double unn = fabs(a[(n - 1) + (n - 1) * n]), big = 0.0, small = INFINITY;
+  for (int i = 0; i < n; ++i) {
+    double u = fabs(a[i + i * n]);
+    if (u > big) big = u;
+    if (i < n - 1 && u < small) small = u;
+  }
+  if (D == 0.0 || !isfinite(D) || !(unn < small) || !(unn <= 1e-3 * big)) {
+    if (eval(m, lam, p, &D, &dD, &rate)) return 1;
+    *ratio = dD / D;
+    return !isfinite(*ratio);
+  }
+  double* v = m->col;                  /* Lᵀ v = e_n (L unit lower) */
+  double* w = m->col + n;              /* U w = e_n */
+  for (int i = n - 1; i >= 0; --i) {
+    double sv = (i == n - 1) ? 1.0 : 0.0, sw = sv;
+    for (int j = i + 1; j < n; ++j) {
+      sv -= a[j + i * n] * v[j];
+      sw -= a[i + j * n] * w[j];
+    }
+    v[i] = sv;
+    w[i] = sw / a[i + i * n];
+  }
+  double* pm = m->col + 2 * n;         /* P M' w: M' w, then the rows swapped as lu() did */
+  for (int i = 0; i < n; ++i) {
+    double sum = 0.0;
+    for (int j = 0; j < n; ++j) sum += m->dM[i + j * n] * w[j];
+    pm[i] = sum;
+  }
+  for (int k = 0; k < n; ++k)
+    if (m->piv[k] != k) { double t = pm[k]; pm[k] = pm[m->piv[k]]; pm[m->piv[k]] = t; }
+  double term = 0.0;
+  for (int i = 0; i < n; ++i) term += v[i] * pm[i];
+  *ratio = term;
+  return !isfinite(term);
+}
+
 static double next_step(double a, double rate) {
   double h = rate > 0 ? PHASE_STEP / rate : PHASE_STEP;
   if (h > PHASE_STEP) h = PHASE_STEP;
@@ -148,10 +199,10 @@ static double next_step(double a, double rate) {
 /* Newton from x; 0 and the root in *out once a step is below sqrt(tol)·max(1, x): Newton
  * converges quadratically, so the error after that step is ~ |D''/2D'| step² ≲ tol·x. */
 static int newton(model_t* m, const double* p, double x, double tol, double* out) {
-  double D, dD, rate, accept = sqrt(tol) * 0.1;
+  double ratio, accept = sqrt(tol) * 0.1;
   for (int it = 0; it < 30; ++it) {
-    if (eval(m, x, p, &D, &dD, &rate) || dD == 0.0) return 1;
-    double dx = D / dD;
+    if (log_derivative(m, x, p, &ratio) || ratio == 0.0) return 1;
+    double dx = 1.0 / ratio;
     x -= dx;
     if (!(x > 0)) return 1;
     if (fabs(dx) <= accept * (x > 1.0 ? x : 1.0)) { *out = x; return 0; }
@@ -236,7 +287,7 @@ int flexsym_continue_lines(cfun f, cfun fv, coldfun cold, const int* sizes, int 
   cint* iw = malloc(sizeof(cint) * (sizes[5] + 1));
   double* seed = malloc(sizeof(double) * k);
   int* piv = malloc(sizeof(int) * (n + 1));
-  double* col = malloc(sizeof(double) * (n * n + 1));
+  double* col = malloc(sizeof(double) * (n * n + 3 * n + 1));
   if (!buf || !iw || !seed || !piv || !col) {
     free(buf); free(iw); free(seed); free(piv); free(col);
     return -1;
