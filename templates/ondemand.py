@@ -6,9 +6,12 @@ switched (``--assume tip_mass=true``), is derived and generated here, once per i
 into ``$FLEXSYM_CACHE/<name>-<hash>/generated`` (default ``~/.cache/flexsym``); the committed
 folder is used when its input hash matches. This is the only module the CLI and
 ``flexsym.load`` reach into derive/ and templates/ through, and only for such configurations.
+Processes that ask for the same variant at once (test workers, two shells) take turns on a
+lock file beside it: one generates, the others find its result.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
@@ -30,10 +33,30 @@ def artifacts(config, assumptions=None, progress=None) -> Path:
         return committed
     folder = cache_root() / f"{cfg.name}-{digest[:16]}" / "generated"
     if not (folder / "metadata.json").is_file():
-        if progress:
-            progress(f"{cfg.name}: not the committed configuration; generating into {folder}")
-        codegen.generate_into(cfg, folder, progress)
+        with _exclusive(folder.parent / ".generating.lock"):
+            if not (folder / "metadata.json").is_file():     # not written while we waited
+                if progress:
+                    progress(f"{cfg.name}: not the committed configuration; generating into "
+                             f"{folder}")
+                codegen.generate_into(cfg, folder, progress)
     return folder
+
+
+@contextlib.contextmanager
+def _exclusive(lock: Path):
+    """An exclusive advisory lock (POSIX flock) held for the block; none where unsupported."""
+    try:
+        import fcntl
+    except ImportError:                  # not POSIX: generation stays atomic, maybe twice
+        yield
+        return
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 def check_parameters(config, assumptions=None, set_name=None, overrides=None,
