@@ -206,3 +206,34 @@ def test_a_parameter_set_value_is_part_of_the_input_hash(tmp_path):
     ha = codegen.input_hash(load_config(str(tmp_path / "a" / "hub_beam.toml")))
     hb = codegen.input_hash(load_config(str(tmp_path / "b" / "hub_beam.toml")))
     assert ha != hb
+
+
+def _hold(lock, log, tag, seconds):
+    import time
+    from flexsym.templates.ondemand import _exclusive
+    with _exclusive(lock):
+        with open(log, "a") as fh:
+            fh.write(f"{tag}+\n")
+        time.sleep(seconds)
+        with open(log, "a") as fh:
+            fh.write(f"{tag}-\n")
+
+
+def test_on_demand_generation_takes_turns(tmp_path):
+    """Two processes asking for one variant at once: the lock makes them take turns (so the
+    second finds the first's artifacts instead of generating them again)."""
+    import multiprocessing as mp
+    lock, log = tmp_path / "v" / ".generating.lock", tmp_path / "log"
+    ctx = mp.get_context("fork")             # the children only lock and write a file
+    first = ctx.Process(target=_hold, args=(lock, log, "a", 0.8))
+    first.start()
+    import time
+    for _ in range(200):                          # wait until the first one holds the lock
+        if log.is_file():
+            break
+        time.sleep(0.01)
+    second = ctx.Process(target=_hold, args=(lock, log, "b", 0.0))
+    second.start()
+    first.join(10)
+    second.join(10)
+    assert log.read_text().split() == ["a+", "a-", "b+", "b-"]
