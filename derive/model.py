@@ -221,18 +221,18 @@ def _exact_functions(system, ex, ex_c, P):
     mass, G_rigid = _rigid_mode(system, ex)
     L = ("lam", [lam_c])
     sub = {lam: lam_c}
+    M_c, rates_c = ex.matrix.subs(sub), rates.subs(sub)
     out = [
         FunctionSpec("characteristic",
                      "Boundary matrix M(λ), input columns B (M z = B U), output rows C "
                      "(y = C z), input-work rows G, phase rates dΛ/dλ of the fields, dM/dλ.",
-                     [L, P], [("M", ex.matrix.subs(sub)), ("B", ex.rhs.subs(sub)),
-                              ("C", C.subs(sub)), ("G", G.subs(sub)),
-                              ("rates", rates.subs(sub))],
+                     [L, P], [("M", M_c), ("B", ex.rhs.subs(sub)), ("C", C.subs(sub)),
+                              ("G", G.subs(sub)), ("rates", rates_c)],
                      [("dM", "M", "lam")]),
         FunctionSpec("characteristic_value",
                      "M(λ) and the phase rates alone: the root walks' and the root-count "
                      "certificate's evaluations, which need no derivative and no B, C, G.",
-                     [L, P], [("M", ex.matrix.subs(sub)), ("rates", rates.subs(sub))])]
+                     [L, P], [("M", M_c), ("rates", rates_c)])]
     if ex_c is not None:
         C_c = _stack(ex_c.outputs, n)
         Mr, Mi = _complex_parts(ex_c.matrix, a, b)

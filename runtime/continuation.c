@@ -143,9 +143,10 @@ static int eval(model_t* m, double lam, const double* p, double* D, double* dD, 
  * Lᵀv = e_n and U w = e_n, is O(1/u_nn) while the others stay O(1): their neglect changes the
  * step by a relative O(u_nn) = O(λ − λ*), so the iteration stays quadratic (Kublanovskaya's
  * argument, with LU for QR). Used while |u_nn| is the smallest pivot and below 1e-3 of the
- * largest; the whole trace otherwise. 1 on failure. */
+ * largest; the whole trace from the same LU otherwise. 1 on failure (D = 0 or not finite:
+ * Newton gives up and the point goes to the cold walk). */
 static int log_derivative(model_t* m, double lam, const double* p, double* ratio) {
-  double D, dD, rate;
+  double D;
   const double* arg[2] = {&lam, p};
   double* res[6] = {m->M, m->B, m->C, m->G, m->rates, m->dM};
   int n = m->n;
@@ -159,9 +160,10 @@ static int log_derivative(model_t* m, double lam, const double* p, double* ratio
     if (u > big) big = u;
     if (i < n - 1 && u < small) small = u;
   }
-  if (D == 0.0 || !isfinite(D) || !(unn < small) || !(unn <= 1e-3 * big)) {
-    if (eval(m, lam, p, &D, &dD, &rate)) return 1;
-    *ratio = dD / D;
+  if (D == 0.0 || !isfinite(D)) return 1;        /* on a root or overflow: the cold walk */
+  if (!(unn < small) || !(unn <= 1e-3 * big)) {   /* the whole trace, from the same LU */
+    memcpy(m->col, m->dM, sizeof(double) * n * n);
+    *ratio = trace_solve(m->work, n, m->piv, m->col);
     return !isfinite(*ratio);
   }
   double* v = m->col;                  /* Lᵀ v = e_n (L unit lower) */

@@ -126,7 +126,7 @@ def simulate(motion, t, p, inputs=(), rtol=1e-9, atol=1e-11, stab=BAUMGARTE, sig
                        lam_start)
     if motion.compiled:
         from .motion_compiled import residual
-        dae, solver = residual(motion, stab), ("idas" if motion.m else "cvodes")
+        dae, solver = residual(motion, stab), _solver(motion)
         fixed = np.r_[p, motion.basis(p)]
         pv = lambda u: np.r_[u, fixed]
     else:
@@ -171,6 +171,17 @@ def _multipliers_at(motion, e, A, r, q, qd, u):
     return np.linalg.lstsq(np.asarray(Av), np.asarray(rv).ravel(), rcond=None)[0][-motion.m:]
 
 
+def _solver(motion):
+    """IDAS for the constrained DAE, cvodes for the ODE."""
+    return "idas" if motion.m else "cvodes"
+
+
+def _spline(tau, tf, U):
+    """u(τ): cubic B-spline interpolants of the input samples U (a row per time in tf)."""
+    return ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
+                        for j in range(U.shape[1])])
+
+
 def _dae(motion, e, A, r, x):
     """(CasADi DAE dict in x = (q, q̇, W), z, the inputs e["u"], solver): IDAS on A z = r with
     z = (q̈, λ) under a constraint, else cvodes on q̈ = A⁻¹ r; Ẇ = the power of
@@ -180,9 +191,9 @@ def _dae(motion, e, A, r, x):
         z = ca.SX.sym("z", na + motion.m)
         return {"x": x, "z": z, "ode": ca.vertcat(e["qd"], z[:na],
                                                   motion.power(e, z[:na], z[na:])),
-                "alg": ca.mtimes(A, z) - r}, "idas"
+                "alg": ca.mtimes(A, z) - r}, _solver(motion)
     qdd = ca.solve(A, r)
-    return {"x": x, "ode": ca.vertcat(e["qd"], qdd, motion.power(e, qdd))}, "cvodes"
+    return {"x": x, "ode": ca.vertcat(e["qd"], qdd, motion.power(e, qdd))}, _solver(motion)
 
 
 def _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab, lam_start):
@@ -195,17 +206,14 @@ def _smooth(motion, t, p, e, A, r, x, signal, opts, q0, qd0, lam0, stab, lam_sta
         f = residual(motion, stab)
         tau, xm = ca.MX.sym("t"), ca.MX.sym("x", f.size1_in(1))
         zm = ca.MX.sym("z", f.size1_in(2))
-        u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
-                           for j in range(U.shape[1])])
-        res = f(tau, xm, zm, ca.vertcat(u_t, p, motion.basis(p)), ca.MX(0, 1))
+        res = f(tau, xm, zm, ca.vertcat(_spline(tau, tf, U), p, motion.basis(p)), ca.MX(0, 1))
         dae = {"t": tau, "x": xm, "ode": res[0]}
         dae.update({"z": zm, "alg": res[1]} if motion.m else {})
-        solver = "idas" if motion.m else "cvodes"
+        solver = _solver(motion)
     else:
         tau = ca.SX.sym("t")
-        u_t = ca.vertcat(*[ca.interpolant(f"u{j}", "bspline", [tf], U[:, j])(tau)
-                           for j in range(U.shape[1])])
         dae, solver = _dae(motion, e, A, r, x)
+        u_t = _spline(tau, tf, U)
         dae = {k: (v if k in ("x", "z") else ca.substitute(v, e["u"], u_t))
                for k, v in dae.items()}
         dae["t"] = tau

@@ -51,7 +51,7 @@ from bench_linear_sim import best_of     # the same best-of-N timer (this folder
 
 
 def peer_equations(config, model, motion, p):
-    """(accel(t, x, u) → z, jac(t, x, u) → ∂ẋ/∂x) from the derivation, numpy (the module
+    """(accel(x, u) → z, jac(x, u) → ∂ẋ/∂x, n) from the derivation, numpy (the module
     docstring's peer); z = (q̈, λ)."""
     chain, _symbols = build_chain(load_config(config))
     M, h, Q, g, G, gamma, _T, _V = lagrange(chain)
@@ -166,34 +166,29 @@ def run_case(c, repeat):
             return sol_y[:n].T
         return np.asarray(post(sol_y[:n], sol_y[n:])).reshape(-1, len(t))[iy]
 
-    def peer(method, rtol, kw):
-        Y, ok = [], True
-        state = x0
+    smooth = "signal" in c["run"]
+
+    def peer(method, rtol):
+        Y, state = [], x0
         for a, b in zip(c["cuts"][:-1], c["cuts"][1:]):
-            u = np.asarray(c["u"](0.5 * (a + b)), float)
-            grid = [s for s in t if a <= s <= b]
-            extra = ({"jac": lambda tt, xv: jac(xv, u)} if method in ("Radau", "BDF", "LSODA")
-                     else {})
-            if "signal" in c["run"]:
-                f = lambda tt, xv: np.r_[xv[n:], accel(xv, c["u"](tt))[:n]]
-                if extra:
-                    extra = {"jac": lambda tt, xv: jac(xv, c["u"](tt))}
-            else:
-                f = lambda tt, xv, u=u: np.r_[xv[n:], accel(xv, u)[:n]]
-            sol = solve_ivp(f, (a, b), state, method=method, t_eval=grid, rtol=rtol,
-                            atol=rtol * 1e-2, **extra)
-            ok &= sol.success
+            held = np.asarray(c["u"](0.5 * (a + b)), float)
+            u_of = c["u"] if smooth else (lambda tt, held=held: held)
+            kw = ({"jac": lambda tt, xv: jac(xv, u_of(tt))}
+                  if method in ("Radau", "BDF", "LSODA") else {})
+            sol = solve_ivp(lambda tt, xv: np.r_[xv[n:], accel(xv, u_of(tt))[:n]], (a, b),
+                            state, method=method, t_eval=[s for s in t if a <= s <= b],
+                            rtol=rtol, atol=rtol * 1e-2, **kw)
             if not sol.success:
-                break
+                return False, None
             Y.append(sol.y if not Y else sol.y[:, 1:])
             state = sol.y[:, -1]
-        return ok, (np.hstack(Y) if ok else None)
+        return True, np.hstack(Y)
 
     best = (np.inf, None)
     for method in ("RK45", "DOP853", "LSODA", "Radau", "BDF"):
         chosen = None
         for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11):
-            go = lambda: peer(method, rtol, {})
+            go = lambda: peer(method, rtol)
             tt, (ok, Y) = best_of(go, 1)
             if not ok:
                 continue
